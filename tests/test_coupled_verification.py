@@ -57,6 +57,24 @@ def test_registry_coupled_group():
     assert names.get("figure11_quick") is False  # two ~10 s runs: full set only
 
 
+def test_lbm_parameters_pass_through():
+    """tau / collision / precision reach the LBM: δt follows τ (ν* = (τ − ½)/3, so τ = 0.8 needs
+    5/3 the steps of τ = 1 for the same physical time), f32 populations give the f64 drag to
+    1e-5, and the drag in SI barely moves with τ (measured at d/δx = 6: F/F_St 1.562 at τ = 1,
+    1.669 at τ = 0.8 — the PSM's τ-dependent effective radius; bound 10 %). Bad precision:
+    one-line ParameterError naming the field."""
+    u = 0.4 * C.NU / C.D
+    f1, h1 = C.single_sphere_drag(u, 6, (6, 3, 3))
+    f08, h08 = C.single_sphere_drag(u, 6, (6, 3, 3), tau=0.8)
+    f32, _ = C.single_sphere_drag(u, 6, (6, 3, 3), precision="f32")
+    assert C.scene_units(C.D, 6, tau=0.8).dt_si == pytest.approx(0.6 * C.scene_units(C.D, 6).dt_si)
+    assert len(h08) / len(h1) == pytest.approx(5.0 / 3.0, rel=0.02)
+    assert f32 == pytest.approx(f1, rel=1e-5)
+    assert f08 == pytest.approx(f1, rel=0.10)
+    with pytest.raises(ValueError, match="precision"):
+        C.single_sphere_drag(u, 6, (6, 3, 3), precision="f16")
+
+
 # ------------------------------------------------------------------ coarse cases (fast)
 def test_figure4_coarse_equilibrium():
     """Figure 4 at d/δx = 6 in a 3d box: settles at 0.66σ ± 0.01σ, no residual fluid force."""

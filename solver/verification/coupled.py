@@ -35,6 +35,7 @@ import numpy as np
 from solver import dlvo
 from solver.coupled.system import CoupledSystem
 from solver.coupling.units import LatticeUnits
+from solver.errors import ParameterError
 from solver.dem import DEM, DEMParams, Geometry, Material, make_state, choose_n_sub
 from solver.lbm.fluid import Fluid
 from solver.lbm.geometry import flat_channel, test_cell
@@ -94,6 +95,16 @@ def wall_shear_drag_coeff(w_over_d, d=D, rho_f=RHO_F, nu=NU):
     return 1.7005 * 3.0 * math.pi * rho_f * nu * d * 6.0 * xw * (1.0 - xw)
 
 
+PRECISIONS = {"f64": np.float64, "f32": np.float32}
+
+
+def _dtype(precision):
+    """Population dtype of ``precision`` ('f64' or 'f32'); one-line error naming the field."""
+    if precision not in PRECISIONS:
+        raise ParameterError("precision", f"must be 'f64' or 'f32', got {precision!r}")
+    return PRECISIONS[precision]
+
+
 def _gap_pair(s, i=0, j=1):
     """Surface gap ζ (m) along x of spheres i < j (x_j > x_i)."""
     return s.position[j, 0] - s.position[i, 0] - s.radius[i] - s.radius[j]
@@ -112,7 +123,8 @@ def _sub(a, n=400):
 # 1. Figure 3(a): no rebound at St_B = 0.4
 # ----------------------------------------------------------------------------------------------
 def figure3a_run(push_force, resolution=10, box_d=(10, 5, 5), sep0_d=3.0, zeta_off_d=0.02,
-                 after_viscous_times=3.0, d=D, max_steps=None, stop_at_switch_off=False):
+                 after_viscous_times=3.0, d=D, max_steps=None, stop_at_switch_off=False,
+                 tau=TAU, collision="bgk", precision="f64"):
     """One pendulum-like run: spheres at x separation ``sep0_d``·d (centre to centre) in the box
     centre, constant force ``push_force`` (N, +x) on sphere 1 until the gap ζ ≤ ``zeta_off_d``·d
     ("just prior to contact"), then free; after first contact (ζ ≤ 0) run
@@ -122,9 +134,11 @@ def figure3a_run(push_force, resolution=10, box_d=(10, 5, 5), sep0_d=3.0, zeta_o
     just before contact): closer in, at gaps below a lattice spacing, the PSM spheres share nodes
     and the velocities at the last step with ζ > 0 mostly show the two spheres locked together by
     the shared nodes (both are in details). Returns a dict with u_c1, u_c2 (m s⁻¹), St_B, t_c,
-    x_c, max gap after contact (m), trajectories. Torque not applied."""
+    x_c, max gap after contact (m), trajectories. Torque not applied. ``tau``, ``collision``,
+    ``precision`` select the LBM (δt = ν* δx²/ν follows τ, see :func:`scene_units`)."""
+    dtype = _dtype(precision)
     N = int(resolution)
-    u = scene_units(d, N)
+    u = scene_units(d, N, tau=tau)
     shape = tuple(int(round(b * N)) for b in box_d)
     L = np.array(shape) * u.dx_si
     c = 0.5 * L
@@ -141,8 +155,8 @@ def figure3a_run(push_force, resolution=10, box_d=(10, 5, 5), sep0_d=3.0, zeta_o
 
     u_est = push_force / stokes_drag(1.0, d)
     n_sub, reason = choose_n_sub(0.0, u.dt_si, d, max(u_est, 1e-6))
-    cs = CoupledSystem.periodic_box(shape, u, st, tau=TAU, collision="bgk", n_sub=n_sub,
-                                    extra_force=extra)
+    cs = CoupledSystem.periodic_box(shape, u, st, tau=tau, collision=collision, n_sub=n_sub,
+                                    dtype=dtype, extra_force=extra)
     t_visc = d * d / NU
     n_after = int(math.ceil(after_viscous_times * t_visc / u.dt_si))
     max_steps = max_steps or int(20 * sep0_d * d / max(u_est, 1e-9) / u.dt_si) + n_after
@@ -188,7 +202,7 @@ def figure3a_run(push_force, resolution=10, box_d=(10, 5, 5), sep0_d=3.0, zeta_o
 
 def figure3a_rebound(resolution=10, box_d=(10, 5, 5), st_b=0.4, sep0_d=3.0, zeta_off_d=0.02,
                      after_viscous_times=3.0, gap_tol_d=0.01, st_tol=0.1, max_calib=4,
-                     d=D) -> Record:
+                     d=D, tau=TAU, collision="bgk", precision="f64") -> Record:
     """Figure 3(a): no rebound at St_B = 0.4 (paper: d/δx = 10, 10d × 5d × 5d periodic box,
     initial x separation 3d).
 
@@ -200,19 +214,22 @@ def figure3a_rebound(resolution=10, box_d=(10, 5, 5), st_b=0.4, sep0_d=3.0, zeta
     ``after_viscous_times`` d²/ν after first contact. Passed when |St_B/0.4 − 1| ≤ ``st_tol`` and
     the gap after first contact never exceeds ``gap_tol_d``·d (0.01 d = 0.1 δx at d/δx = 10; a dry
     contact with e = 0.8 would separate at 0.8 (u_c1 − u_c2)). value = max gap after contact / d.
-    Torque not applied. Fine case: d/δx = 10 (250 k nodes, a few thousand steps)."""
+    Torque not applied. Fine case: d/δx = 10 (250 k nodes, a few thousand steps).
+    ``tau``, ``collision``, ``precision``: the LBM of :func:`figure3a_run`."""
     t0 = time.perf_counter()
+    lb = {"tau": tau, "collision": collision, "precision": precision}
     du_target = 9.0 * st_b * NU / (RHO_RATIO * d)
     force = stokes_drag(du_target, d)
     runs = []
     for it in range(max_calib):
-        res = figure3a_run(force, resolution, box_d, sep0_d, zeta_off_d, d=d, stop_at_switch_off=True)
+        res = figure3a_run(force, resolution, box_d, sep0_d, zeta_off_d, d=d, stop_at_switch_off=True,
+                           **lb)
         runs.append({"force_N": force, "St_B": res["St_B"]})
         if abs(res["St_B"] / st_b - 1) <= st_tol:
             break
         force *= st_b / res["St_B"]
     res = figure3a_run(force, resolution, box_d, sep0_d, zeta_off_d,
-                       after_viscous_times=after_viscous_times, d=d)
+                       after_viscous_times=after_viscous_times, d=d, **lb)
     runs.append({"force_N": force, "St_B": res["St_B"], "final": True})
     gap_after = res["max_gap_after_m"] / d
     ok_st = abs(res["St_B"] / st_b - 1) <= st_tol
@@ -226,7 +243,7 @@ def figure3a_rebound(resolution=10, box_d=(10, 5, 5), st_b=0.4, sep0_d=3.0, zeta
                    "min_gap_over_d": res["min_gap_m"] / d, "final_gap_over_d": res["final_gap_m"] / d,
                    "n_sub": res["n_sub"], "n_sub_reason": res["n_sub_reason"],
                    "resolution": resolution, "box_d": list(box_d), "sep0_d": sep0_d,
-                   "zeta_off_d": zeta_off_d, "steps_after_contact": res["steps_after"],
+                   "zeta_off_d": zeta_off_d, "steps_after_contact": res["steps_after"], **lb,
                    "apply_torque": False, "dry_rebound_speed_m_s": 0.8 * (res["u_c1"] - res["u_c2"]),
                    "dry_rebound_distance_over_d": 0.8 * (res["u_c1"] - res["u_c2"]) * (t[-1] - tc) / d,
                    "t_minus_tc_s": _sub(t - tc), "x1_minus_xc_over_d": _sub((res["x1"] - res["x_c"]) / d),
@@ -252,18 +269,21 @@ def figure3a_fine() -> Record:
 # ----------------------------------------------------------------------------------------------
 # 2. Figure 3(b): drag + lubrication of two approaching spheres
 # ----------------------------------------------------------------------------------------------
-def single_sphere_drag(u_si, resolution=10, box_d=(10, 5, 5), d=D, steady_viscous_times=4.0):
+def single_sphere_drag(u_si, resolution=10, box_d=(10, 5, 5), d=D, steady_viscous_times=4.0,
+                       tau=TAU, collision="bgk", precision="f64"):
     """Drag (N, magnitude) on one sphere moving at constant ``u_si`` (+x) through the same periodic
     box, the fluid's net momentum held at zero by a uniform body force equal to the particle's
     momentum input (−F_h/Σ(1 − B) per node, so the box is a periodic array of spheres moving
     through fluid at rest on average, the frame of the symmetric pair). Averaged over the last
-    node crossing (1/u_lu steps) after ``steady_viscous_times`` d²/ν. Returns (F, history)."""
+    node crossing (1/u_lu steps) after ``steady_viscous_times`` d²/ν. Returns (F, history).
+    ``tau``, ``collision``, ``precision`` select the LBM (δt follows τ)."""
+    dtype = _dtype(precision)
     N = int(resolution)
-    u = scene_units(d, N)
+    u = scene_units(d, N, tau=tau)
     shape = tuple(int(round(b * N)) for b in box_d)
     L = np.array(shape) * u.dx_si
     st = make_state([0.5 * L], d / 2, RHO_RATIO * RHO_F, velocity=[[u_si, 0, 0]], fixed=[1])
-    cs = CoupledSystem.periodic_box(shape, u, st, tau=TAU, collision="bgk")
+    cs = CoupledSystem.periodic_box(shape, u, st, tau=tau, collision=collision, dtype=dtype)
     u_lu = u_si * u.dt_si / u.dx_si
     n_cross = int(math.ceil(1.0 / u_lu))
     n_steady = int(math.ceil(steady_viscous_times * d * d / NU / u.dt_si))
@@ -281,7 +301,7 @@ def single_sphere_drag(u_si, resolution=10, box_d=(10, 5, 5), d=D, steady_viscou
 
 def figure3b_lubrication(resolution=10, box_d=(10, 5, 5), re_p=0.2, zeta0_d=2.0, eta_e_d=0.034,
                          zetas_d=(0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0), tol=0.10, d=D,
-                         zeta_stop_d=0.005) -> list[Record]:
+                         zeta_stop_d=0.005, tau=TAU, collision="bgk", precision="f64") -> list[Record]:
     """Figure 3(b): total hydrodynamic force on two spheres approached at constant velocity.
 
     Set-up: both spheres prescribed (DEM ``fixed``) at ±u along x, u = ``re_p`` ν/d (particle
@@ -293,19 +313,22 @@ def figure3b_lubrication(resolution=10, box_d=(10, 5, 5), re_p=0.2, zeta0_d=2.0,
     ``zetas_d`` (value F/F_St measured, interpolated linearly in ζ between steps; tolerance
     relative ``tol`` = 10 %) plus a summary Record (worst relative error). The unbounded Stokes
     drag 3πρνdu and the ratio F_St/(3πρνdu) are in details. Torque not applied.
-    Fine case: d/δx = 10 in 10d × 5d × 5d."""
+    Fine case: d/δx = 10 in 10d × 5d × 5d. ``tau``, ``collision``, ``precision`` select the LBM
+    (δt follows τ), for both the pair and the single-sphere F_St run."""
     t0 = time.perf_counter()
+    lb = {"tau": tau, "collision": collision, "precision": precision}
+    dtype = _dtype(precision)
     N = int(resolution)
-    u = scene_units(d, N)
+    u = scene_units(d, N, tau=tau)
     u_si = re_p * NU / d
-    F_st, _ = single_sphere_drag(u_si, N, box_d, d)
+    F_st, _ = single_sphere_drag(u_si, N, box_d, d, **lb)
     shape = tuple(int(round(b * N)) for b in box_d)
     L = np.array(shape) * u.dx_si
     c = 0.5 * L
     sep = d + zeta0_d * d
     st = make_state([[c[0] - sep / 2, c[1], c[2]], [c[0] + sep / 2, c[1], c[2]]], d / 2,
                     RHO_RATIO * RHO_F, velocity=[[u_si, 0, 0], [-u_si, 0, 0]], fixed=[1, 1])
-    cs = CoupledSystem.periodic_box(shape, u, st, tau=TAU, collision="bgk")
+    cs = CoupledSystem.periodic_box(shape, u, st, tau=tau, collision=collision, dtype=dtype)
     Z, F = [], []
     while True:
         z = _gap_pair(cs.state)
@@ -337,7 +360,7 @@ def figure3b_lubrication(resolution=10, box_d=(10, 5, 5), re_p=0.2, zeta0_d=2.0,
                       {"table": rows, "F_St_N": F_st, "F_St_unbounded_N": f0,
                        "F_St_over_unbounded": F_st / f0, "u_m_s": u_si, "Re_p": re_p,
                        "eta_e_over_d": eta_e_d, "resolution": N, "box_d": list(box_d),
-                       "zeta0_over_d": zeta0_d, "apply_torque": False,
+                       "zeta0_over_d": zeta0_d, "apply_torque": False, **lb,
                        "curve_zeta_over_d": _sub(Z / d), "curve_F_over_FSt": _sub(F / F_st),
                        "wall_s": time.perf_counter() - t0}))
     return out
@@ -361,7 +384,8 @@ def figure3b_fine() -> list[Record]:
 # 3. Figure 4 in fluid
 # ----------------------------------------------------------------------------------------------
 def figure4_in_fluid(resolution=10, box_d=5, hamaker=2e-21, ratio=1.22, zeta0_sigma=0.62,
-                     t_end=80e-6, tolerance_sigma=0.01, d=D, tail=0.1) -> Record:
+                     t_end=80e-6, tolerance_sigma=0.01, d=D, tail=0.1, tau=TAU, collision="bgk",
+                     precision="f64") -> Record:
     """Figure 4 in a fully coupled run: periodic box of ``box_d``·d per side, sphere 0 fixed, sphere
     1 (free) under the pair DLVO force (A131 = ``hamaker``) and a constant body force
     F_g = F_a,p-p/``ratio`` pulling it away, started at ζ0 = 0.62σ from fluid at rest; damped by
@@ -369,10 +393,12 @@ def figure4_in_fluid(resolution=10, box_d=5, hamaker=2e-21, ratio=1.22, zeta0_si
     |value − 0.66| ≤ 0.01σ and the peak-to-peak ζ over that window is ≤ 0.01σ (settled). n_sub from
     :func:`solver.dem.choose_n_sub` (DLVO-curvature / contact bounds). Stand-alone (Stokes-drag)
     DEM value and the analytic balance in details. Torque not applied.
-    Fine case: d/δx = 10 (50³ nodes), 80 µs (≈ 1900 LBM steps)."""
+    Fine case: d/δx = 10 (50³ nodes), 80 µs (≈ 1900 LBM steps). ``tau``, ``collision``,
+    ``precision`` select the LBM (δt follows τ)."""
     t0 = time.perf_counter()
+    dtype = _dtype(precision)
     N = int(resolution)
-    u = scene_units(d, N)
+    u = scene_units(d, N, tau=tau)
     n = int(round(box_d * N))
     L = n * u.dx_si
     fa = dlvo.max_adhesion_force("pair", hamaker, d)
@@ -383,8 +409,8 @@ def figure4_in_fluid(resolution=10, box_d=5, hamaker=2e-21, ratio=1.22, zeta0_si
     pull = np.zeros((2, 3))
     pull[1, 0] = fg
     n_sub, reason = choose_n_sub(0.0, u.dt_si, d, 1e-3, hamaker_pair=hamaker)
-    cs = CoupledSystem.periodic_box((n, n, n), u, st, tau=TAU, collision="bgk", n_sub=n_sub,
-                                    params=DEMParams(hamaker_pair=hamaker),
+    cs = CoupledSystem.periodic_box((n, n, n), u, st, tau=tau, collision=collision, n_sub=n_sub,
+                                    dtype=dtype, params=DEMParams(hamaker_pair=hamaker),
                                     extra_force=lambda s: pull)
     steps = int(math.ceil(t_end / u.dt_si))
     ts, zs, fh = [0.0], [zeta0_sigma], [0.0]
@@ -408,7 +434,8 @@ def figure4_in_fluid(resolution=10, box_d=5, hamaker=2e-21, ratio=1.22, zeta0_si
                    "standalone_dem_sigma": standalone.value, "F_a_N": fa, "F_g_N": fg,
                    "final_hydro_force_over_Fg": float(fh[-1] / fg), "n_sub": n_sub,
                    "n_sub_reason": reason, "resolution": N, "box_d": box_d, "steps": steps,
-                   "apply_torque": False, "t_s": _sub(ts), "zeta_sigma": _sub(zs),
+                   "apply_torque": False, "tau": tau, "collision": collision,
+                   "precision": precision, "t_s": _sub(ts), "zeta_sigma": _sub(zs),
                    "wall_s": time.perf_counter() - t0})
 
 
