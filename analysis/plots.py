@@ -2,8 +2,9 @@
 
 Every function returns a ``matplotlib.figure.Figure`` (Agg backend; nothing is shown) whose
 title ends with the dataset's provenance tag from :func:`provenance_tag` — "SYNTHETIC data" for
-``synthetic == "yes"`` and "fidelity: X (not paper)" for any fidelity other than ``paper`` — so no
-figure of a synthetic or reduced-fidelity campaign can pass for a paper-fidelity result.
+``synthetic == "yes"``, "fidelity: X (not paper)" for any fidelity other than ``paper`` and
+"reduced scene" for ``reduced_scene == "yes"`` — so no figure of a synthetic, cheaper-tier or
+reduced-scene campaign can pass for a paper-fidelity result.
 
 * :func:`probability_figure` — P = N_j/N_t against φ̄ with the fitted (4.1) curve, φ̄5/φ̄95 (fig. 12).
 * :func:`ci_band_figure` — bootstrap 95 % CI of φ̄ over P with error bars at φ̄5/φ̄95 (fig. 22).
@@ -39,13 +40,16 @@ DARK = "#3182bd"
 
 
 def provenance_tag(attrs) -> str:
-    """"SYNTHETIC data; fidelity: screening (not paper)" etc.; "" for paper-fidelity real runs."""
+    """"SYNTHETIC data; fidelity: screening (not paper); reduced scene (not the paper's)" etc.;
+    "" only for real runs at the paper tier in the paper's full scene."""
     parts = []
     if str(attrs.get("synthetic", "no")).lower() == "yes":
         parts.append("SYNTHETIC data")
     fid = str(attrs.get("fidelity", "unknown"))
     if fid != "paper":
         parts.append(f"fidelity: {fid} (not paper)")
+    if str(attrs.get("reduced_scene", "no")).lower() != "no":
+        parts.append("reduced scene (not the paper's)")
     return "; ".join(parts)
 
 

@@ -129,9 +129,16 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
                      "synthetic-logistic statistical model, not from a simulation.</div>")
     if str(ds.attrs.get("fidelity", "unknown")) != "paper":
         parts.append(f"<div class='fid'>Fidelity: {html.escape(str(ds.attrs.get('fidelity')))} "
-                     "(not the paper's resolution)</div>")
+                     "(not the paper's tier: d/δx 10, BGK τ 1, f64)</div>")
+    if str(ds.attrs.get("reduced_scene", "no")).lower() != "no":
+        parts.append("<div class='fid'>Reduced scene (not the paper's test cell / stop distance): "
+                     f"{html.escape(str(ds.attrs.get('reduced_scene_differs', '')))}</div>")
     parts.append(f"<h1>Clogging report: {html.escape(str(ds.attrs.get('campaign_name', '')))}</h1>")
     meta = {k: ds.attrs.get(k, "") for k in ("title", "model", "synthetic", "fidelity",
+                                              "numerics_resolution", "numerics_collision",
+                                              "numerics_tau", "numerics_precision",
+                                              "fidelity_budget", "reduced_scene",
+                                              "reduced_scene_differs",
                                               "campaign_hash", "code_version", "created", "stop_D",
                                               "trials", "zip_dims")}
     meta.update({k: fits.attrs.get(k, "") for k in ("analysis", "analysis_method", "ci_method",

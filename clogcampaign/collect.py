@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import datetime as _dt
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -10,7 +12,7 @@ import xarray as xr
 from .expand import points as expand_points, trial_identity, trial_seed
 from .models import get_model
 from .provenance import code_version
-from .spec import AXIS_RANGES, CampaignSpec, dim_name, dims, grid_values, text_hash
+from .spec import AXIS_RANGES, CampaignSpec, dim_name, dims, grid_values, scene_differences, text_hash
 from .store import Store
 
 _SCALARS = {  # name: (dtype, fill, units, long_name)
@@ -25,6 +27,51 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),
            "exits": ("ts_exits", "1", "cumulative particle exits"),
            "v": ("ts_v", "m s-1", "mean velocity of moving particles")}
+
+
+#: Measured error budget and cost per tier, written from ``clog bench accuracy`` (issue 7).
+BUDGET_PATH = Path(__file__).with_name("data") / "fidelity_budget.json"
+NOT_MEASURED = "not measured"
+
+
+def load_budget(path: Path | None = None) -> dict | None:
+    """The fidelity budget file's contents ({tier: {...}}), or None when it is absent."""
+    p = BUDGET_PATH if path is None else Path(path)
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def fidelity_attrs(spec: CampaignSpec, budget_path: Path | None = None) -> dict:
+    """Dataset attributes of the scene's numerics and of its tier's measured error budget and cost
+    (``fidelity_budget``: the tier's budget entry as JSON text, or "not measured"). Numbers come
+    from the budget file only; none is made up here."""
+    sc = spec.scene
+    out = {"numerics_resolution": int(sc.resolution), "numerics_collision": str(sc.collision),
+           "numerics_tau": float(sc.tau), "numerics_precision": str(sc.precision)}
+    if spec.model == "synthetic-logistic":
+        out["fidelity_budget"] = "not applicable (synthetic model)"
+        return out
+    budget = load_budget(budget_path)
+    entry = budget.get(sc.fidelity) if budget is not None else None
+    if entry is None:
+        why = ("custom numerics have no tier budget" if sc.fidelity == "custom"
+               else f"no {BUDGET_PATH.name}" if budget is None else f"tier {sc.fidelity} not in the budget")
+        out["fidelity_budget"] = f"{NOT_MEASURED} ({why})"
+        return out
+    mismatch = [k for k in ("resolution", "collision", "tau", "precision")
+                if k in entry and entry[k] != getattr(sc, k)]
+    if mismatch:
+        out["fidelity_budget"] = (f"{NOT_MEASURED} (the budget's {sc.fidelity} entry has other "
+                                  f"numerics: {', '.join(f'{k}={entry[k]!r}' for k in mismatch)})")
+        return out
+    out["fidelity_budget"] = json.dumps(entry, sort_keys=True)
+    for key in ("seconds_per_step", "projected_trial_hours"):
+        if isinstance(entry.get(key), (int, float)):
+            out[f"fidelity_{key}"] = float(entry[key])
+    return out
 
 
 def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
@@ -109,11 +156,16 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
                                 {"long_name": axis, "units": AXIS_RANGES[axis][4]})
     synthetic = spec.model == "synthetic-logistic"
     fidelity = "synthetic" if synthetic else spec.scene.fidelity
+    differs = scene_differences(spec.scene)
+    labels = ([] if fidelity == "paper" else [f"{fidelity} fidelity"]) + (["reduced scene"] if differs else [])
     title = f"clogcampaign {spec.name}" + (" (SYNTHETIC: statistical model, not a simulation)" if synthetic
-                                           else "" if fidelity == "paper" else f" ({fidelity} fidelity)")
+                                           else f" ({', '.join(labels)})" if labels else "")
     attrs = {
         "Conventions": "CF-1.8", "title": title, "model": spec.model,
         "synthetic": "yes" if synthetic else "no", "fidelity": fidelity,
+        "reduced_scene": "yes" if differs else "no",
+        "reduced_scene_differs": "; ".join(differs) if differs else "none (the paper's scene)",
+        **fidelity_attrs(spec),
         "campaign_name": spec.name, "campaign_hash": text_hash(text), "campaign_yaml": text,
         "code_version": code_version(),
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),

@@ -4,7 +4,7 @@ from __future__ import annotations
 from .errors import CampaignError
 from .expand import points
 from .models import get_model
-from .spec import CampaignSpec, dims, grid_values
+from .spec import CampaignSpec, dims, grid_values, scene_differences
 
 
 def derive_all(spec: CampaignSpec) -> list[dict]:
@@ -39,7 +39,24 @@ def plan_table(spec: CampaignSpec) -> tuple[dict, list[dict]]:
     }
     if spec.model == "synthetic-logistic":
         info["note"] = "SYNTHETIC statistical model (not a simulation)"
+    else:
+        info.update(fidelity_info(spec))
     return info, rows
+
+
+def fidelity_info(spec: CampaignSpec) -> dict:
+    """The tier, its numerics, its measured budget (or "not measured") and whether the scene is
+    the paper's or reduced, as ``clog plan`` prints them."""
+    from .collect import fidelity_attrs
+    sc = spec.scene
+    fa = fidelity_attrs(spec)
+    differs = scene_differences(sc)
+    return {
+        "fidelity": (f"{sc.fidelity} (tier)" if sc.fidelity != "custom" else "custom (numerics set by the scene)"),
+        "numerics": f"d/δx {sc.resolution}, {sc.collision.upper()} τ {sc.tau:g}, {sc.precision}",
+        "fidelity budget": fa["fidelity_budget"],
+        "scene": ("the paper's scene" if not differs else "REDUCED: " + "; ".join(differs)),
+    }
 
 
 def power_table(spec: CampaignSpec, phi50: float | None, width: float | None):

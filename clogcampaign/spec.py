@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from .errors import CampaignError
 from .yamlload import format_path, load_yaml
@@ -43,6 +44,14 @@ AXIS_RANGES = {
 EXCLUSIVE = (("St", "G"), ("Ad_w", "A132"), ("Ad_p", "A131"))
 
 MODELS = ("lbm-dem", "synthetic-logistic")
+
+#: ``scene.fidelity``: a named tier of solver.fidelity.TIERS (it fixes the numerics) or custom.
+FIDELITIES = ("paper", "standard", "screening", "custom")
+
+
+def _tiers() -> dict:
+    from solver.fidelity import TIERS
+    return TIERS
 
 
 def range_text(axis: str) -> str:
@@ -102,12 +111,33 @@ class SceneSpec(_Strict):
     collision: Literal["bgk", "trt"] = "bgk"
     precision: Literal["f64", "f32"] = "f64"
     stop_D: float = Field(200.0, gt=0, description="stop distance D̄ (3.1)")
-    fidelity: Literal["paper", "standard", "screening", "reduced"] = "paper"
+    fidelity: Literal[FIDELITIES] = "paper"  # type: ignore[valid-type]
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 
+    @model_validator(mode="before")
+    @classmethod
+    def _tier_defaults(cls, data):
+        """A named tier fills in the numerics it fixes where the scene does not give them."""
+        if isinstance(data, dict):
+            tier = data.get("fidelity", "paper")
+            if isinstance(tier, str) and tier in _tiers():
+                data = dict(data)
+                for k, v in _tiers()[tier].items():
+                    data.setdefault(k, v)
+        return data
+
     @model_validator(mode="after")
     def _checks(self):
+        if self.fidelity in _tiers():
+            for k, v in _tiers()[self.fidelity].items():
+                if getattr(self, k) != v:
+                    raise PydanticCustomError(
+                        "tier_conflict",
+                        "{given} conflicts with fidelity: {tier} (which sets {field} {want}); "
+                        "use fidelity: custom to set resolution, collision, tau or precision",
+                        {"field": k, "given": f"{getattr(self, k)!r}", "tier": self.fidelity,
+                         "want": f"{v!r}"})
         if self.collision == "bgk" and self.tau != 1.0:
             # BGK's wall location and viscosity-dependent error are tau dependent; DESIGN §4 uses
             # TRT for tau != 1.
@@ -304,6 +334,8 @@ def _pydantic_error(exc: ValidationError, lines, source) -> CampaignError:
     # pydantic adds union-member names (e.g. 'float', 'list[float]', 'RangeStep') to loc; drop them
     clean = tuple(p for p in loc if isinstance(p, int) or not _is_type_tag(str(p)))
     msg = err["msg"]
+    if err["type"] == "tier_conflict":
+        clean = clean + (err["ctx"]["field"],)
     if err["type"] == "extra_forbidden":
         msg = "unknown key"
         parent = clean[:-1]
@@ -382,3 +414,24 @@ def load_campaign(path: str | Path) -> tuple[CampaignSpec, str]:
 
 def text_hash(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def scene_differences(scene: SceneSpec) -> list[str]:
+    """The scene keys (geometry, stop_D, constants; not the tier's numerics) whose values differ
+    from the paper's scene (the SceneSpec defaults), as ``"key=value (paper value)"``.
+    An empty list means the full paper scene; otherwise the scene is *reduced*."""
+    skip = {"fidelity", "resolution", "collision", "tau", "precision"}
+    paper = _flat(SceneSpec().model_dump())
+    mine = _flat(scene.model_dump())
+    return [f"{k}={mine[k]!r} (paper {paper[k]!r})" for k in paper
+            if k not in skip and mine[k] != paper[k]]

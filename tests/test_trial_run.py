@@ -240,7 +240,7 @@ def test_progress_callback_and_snapshots():
 def test_scene_from_campaign_matches_the_scene_derivation():
     from clogcampaign.spec import SceneSpec
     from solver.scene import derive
-    spec = SceneSpec(resolution=6, h_d=6, l_d=12, stop_D=14, fidelity="reduced",
+    spec = SceneSpec(resolution=6, h_d=6, l_d=12, stop_D=14, fidelity="screening",
                      ridge={"count": 3})
     params = {"w_d": 3.0, "phi": 0.15, "St": 0.3, "Ad_w": 0.0, "Ad_p": 0.0, "mu": 1.0}
     sc = Scene.from_campaign(params, spec)
