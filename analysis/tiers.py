@@ -1,0 +1,258 @@
+"""Clogging-level check of the fidelity tiers (issue 7): does a cheaper tier change P(clog)?
+
+Input: collected campaign datasets (``dataset.nc``, docs/dataset.md) of the same reduced scenes run
+at different tiers (``fidelity`` attribute). For each scene, φ̄ and tier: clogged / done trials,
+P = N_clog / N_done with its Wilson 95 % interval; for each cheaper tier against the paper tier at
+the same scene and φ̄: Fisher's exact test and Barnard's exact test (two-sided) of equal P, the
+difference with its Newcombe (hybrid Wilson) 95 % interval, and the statement
+"changes P beyond sampling error: yes/no (p = …)" (yes when Fisher's p < 0.05). Holm-adjusted
+p-values over all comparisons are given beside.
+
+``python -m analysis.tiers DIR_OR_NC ... --doc docs/tier-check.md`` writes the page from the
+datasets (every number generated). Failed and pending trials are counted, never used as outcomes.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from scipy import stats
+from statsmodels.stats.multitest import multipletests
+from statsmodels.stats.proportion import confint_proportions_2indep, proportion_confint
+
+ALPHA = 0.05
+TIER_ORDER = ("paper", "standard", "screening", "custom")
+#: Grid coordinates that identify a scene (besides the scene block); phi is the compared axis.
+SCENE_AXES = ("w_d", "St", "G", "Ad_w", "Ad_p", "A132", "A131", "mu", "d")
+
+
+@dataclass
+class Cell:
+    """Outcomes of one (scene, φ̄, tier)."""
+
+    scene: str
+    phi: float
+    tier: str
+    clogged: int
+    done: int
+    failed: int
+    pending: int
+    phi_achieved: float            # mean over done trials
+    wall_time: float               # mean seconds per done trial
+    campaign: str
+    numerics: str
+
+    @property
+    def p(self) -> float:
+        return self.clogged / self.done if self.done else math.nan
+
+    def wilson(self, level: float = 0.95) -> tuple[float, float]:
+        if not self.done:
+            return (math.nan, math.nan)
+        lo, hi = proportion_confint(self.clogged, self.done, alpha=1 - level, method="wilson")
+        return float(lo), float(hi)
+
+
+@dataclass
+class Comparison:
+    scene: str
+    phi: float
+    tier: str                      # the cheaper tier, compared with paper
+    ref: Cell
+    cell: Cell
+    p_fisher: float
+    p_barnard: float
+    diff: float                    # P_tier − P_paper
+    diff_ci: tuple[float, float]
+    p_holm: float = math.nan
+
+    @property
+    def changes(self) -> bool:
+        return bool(self.p_fisher < ALPHA)
+
+    def statement(self) -> str:
+        return (f"changes P beyond sampling error: {'yes' if self.changes else 'no'} "
+                f"(Fisher p = {self.p_fisher:.3g}, Barnard p = {self.p_barnard:.3g})")
+
+
+def _scalar_coord(ds: xr.Dataset, name: str):
+    if name in ds.coords and ds[name].size == 1:
+        return float(np.asarray(ds[name]).ravel()[0])
+    return None
+
+
+def scene_label(ds: xr.Dataset) -> str:
+    """A tier-independent label of the dataset's scene: its non-φ grid values and the scene's
+    departures from the paper's (``reduced_scene_differs``)."""
+    parts = []
+    for ax in SCENE_AXES:
+        v = _scalar_coord(ds, ax)
+        if v is not None:
+            parts.append(f"{ax}={v:g}")
+        elif ax in ds.coords and ds[ax].size > 1:
+            raise ValueError(f"{ds.attrs.get('campaign_name')}: axis {ax} has several values; "
+                             "give one scene per dataset (φ̄ is the only varied axis)")
+    return ", ".join(parts) + f" | {ds.attrs.get('reduced_scene_differs', '?')}"
+
+
+def cells_of(ds: xr.Dataset) -> list[Cell]:
+    """One Cell per φ̄ of a dataset whose only multi-valued axis is phi."""
+    for dim in ds["clogged"].dims:
+        if dim not in ("phi", "trial") and ds.sizes[dim] > 1:
+            raise ValueError(f"{ds.attrs.get('campaign_name')}: dimension {dim} has several values; "
+                             "give one scene per dataset")
+    scene = scene_label(ds)
+    tier = str(ds.attrs.get("fidelity", "unknown"))
+    numerics = (f"d/δx {ds.attrs.get('numerics_resolution', '?')}, "
+                f"{str(ds.attrs.get('numerics_collision', '?')).upper()} τ {ds.attrs.get('numerics_tau', '?')}, "
+                f"{ds.attrs.get('numerics_precision', '?')}")
+    out = []
+    for phi in np.asarray(ds["phi"]).ravel():
+        sel = {d: 0 for d in ds["clogged"].dims if d not in ("phi", "trial")}
+        sub = ds.isel(sel).sel(phi=phi)
+        status = np.asarray(sub["status"]).astype(str)
+        done = status == "done"
+        clog = np.asarray(sub["clogged"]).astype(bool) & done
+        pa = np.asarray(sub["phi_achieved"], dtype=float)[done]
+        wt = np.asarray(sub["wall_time"], dtype=float)[done]
+        out.append(Cell(scene=scene, phi=float(phi), tier=tier, clogged=int(clog.sum()),
+                        done=int(done.sum()), failed=int((status == "failed").sum()),
+                        pending=int((status == "pending").sum()),
+                        phi_achieved=float(np.nanmean(pa)) if pa.size else math.nan,
+                        wall_time=float(np.nanmean(wt)) if wt.size else math.nan,
+                        campaign=str(ds.attrs.get("campaign_name", "")), numerics=numerics))
+    return out
+
+
+def compare(ref: Cell, cell: Cell) -> Comparison:
+    """Fisher and Barnard exact tests (two-sided) of P_cell = P_ref, and the Newcombe interval of
+    the difference. Needs ≥ 1 done trial in each."""
+    table = [[cell.clogged, cell.done - cell.clogged], [ref.clogged, ref.done - ref.clogged]]
+    p_f = float(stats.fisher_exact(table, alternative="two-sided")[1])
+    if (cell.clogged + ref.clogged) in (0, cell.done + ref.done):
+        p_b = 1.0                  # both all-clogged or both none: no evidence of a difference
+    else:
+        p_b = float(stats.barnard_exact(table, alternative="two-sided").pvalue)
+    lo, hi = confint_proportions_2indep(cell.clogged, cell.done, ref.clogged, ref.done,
+                                        method="newcomb", compare="diff", alpha=ALPHA)
+    return Comparison(scene=cell.scene, phi=cell.phi, tier=cell.tier, ref=ref, cell=cell,
+                      p_fisher=min(p_f, 1.0), p_barnard=min(p_b, 1.0), diff=cell.p - ref.p,
+                      diff_ci=(float(lo), float(hi)))
+
+
+def comparisons(cells: list[Cell]) -> list[Comparison]:
+    """Every cheaper tier against paper at the same scene and φ̄ (both with done trials);
+    Holm-adjusted Fisher p over the whole list."""
+    ref = {(c.scene, c.phi): c for c in cells if c.tier == "paper"}
+    out = []
+    for c in sorted(cells, key=_key):
+        r = ref.get((c.scene, c.phi))
+        if c.tier != "paper" and r is not None and r.done and c.done:
+            out.append(compare(r, c))
+    if out:
+        adj = multipletests([c.p_fisher for c in out], alpha=ALPHA, method="holm")[1]
+        for c, a in zip(out, adj):
+            c.p_holm = float(a)
+    return out
+
+
+def _key(c: Cell):
+    t = TIER_ORDER.index(c.tier) if c.tier in TIER_ORDER else len(TIER_ORDER)
+    return (c.scene, c.phi, t)
+
+
+def load(paths) -> list[xr.Dataset]:
+    out = []
+    for p in paths:
+        p = Path(p)
+        f = p / "dataset.nc" if p.is_dir() else p
+        if not f.is_file():
+            raise FileNotFoundError(f"no dataset at {f} (run `clog collect` on the store)")
+        with xr.open_dataset(f) as ds:
+            out.append(ds.load())
+    return out
+
+
+def _fmt(x, nd=2):
+    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
+
+
+def render(cells: list[Cell], comps: list[Comparison], sources: list[str], note: str = "") -> str:
+    """The markdown page (every number from ``cells``/``comps``)."""
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    L = ["# Clogging-level check of the fidelity tiers (issue 7)", "",
+         f"Generated by `python -m analysis.tiers` on {now} from: "
+         + ", ".join(f"`{s}`" for s in sources) + ". Do not edit by hand.", "",
+         "For each reduced scene and φ̄: clogged/done trials per tier, P with its Wilson 95 % "
+         "interval; each cheaper tier against the paper tier (d/δx 10, BGK τ 1, f64) at the same "
+         "scene and φ̄ by Fisher's and Barnard's exact tests (two-sided) and the Newcombe 95 % "
+         f"interval of P_tier − P_paper. \"Changes P beyond sampling error\" means Fisher p < {ALPHA}; "
+         "Holm-adjusted p over all comparisons is given beside. A \"no\" is only as strong as the "
+         "interval of the difference: a change smaller than its bounds is not excluded.", ""]
+    if note:
+        L += [note, ""]
+    L += ["Failed trials (numerical failure, never an outcome) and pending trials are counted and not "
+          "used. φ̄ achieved is the mean injection-region solid fraction of the done trials; wall s is "
+          "the mean wall time per done trial as recorded (shared, loaded machine: indicative only).", ""]
+    scenes = list(dict.fromkeys(c.scene for c in sorted(cells, key=_key)))
+    for s in scenes:
+        grid, _, red = s.partition(" | ")
+        L += [f"## Scene: {grid}", "", f"Reduced scene: {red}", "",
+              "| φ̄ | tier | numerics | clogged / done | failed | pending | P | Wilson 95 % | φ̄ achieved | wall s | campaign |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for c in sorted((c for c in cells if c.scene == s), key=_key):
+            lo, hi = c.wilson()
+            L.append(f"| {c.phi:g} | {c.tier} | {c.numerics} | {c.clogged} / {c.done} | {c.failed} | "
+                     f"{c.pending} | {_fmt(c.p)} | [{_fmt(lo)}, {_fmt(hi)}] | {_fmt(c.phi_achieved, 3)} | "
+                     f"{_fmt(c.wall_time, 1)} | {c.campaign} |")
+        L.append("")
+        mine = [k for k in comps if k.scene == s]
+        if mine:
+            L += ["| φ̄ | tier vs paper | P_tier − P_paper | Newcombe 95 % | Fisher p | Barnard p | Holm p | statement |",
+                  "|---|---|---|---|---|---|---|---|"]
+            for k in mine:
+                L.append(f"| {k.phi:g} | {k.tier} | {k.diff:+.2f} | [{k.diff_ci[0]:+.2f}, {k.diff_ci[1]:+.2f}] | "
+                         f"{k.p_fisher:.3g} | {k.p_barnard:.3g} | {k.p_holm:.3g} | {k.statement()} |")
+        else:
+            L.append("No comparison: the paper tier or the cheaper tier has no done trial at any φ̄ here.")
+        L.append("")
+    short = [c for c in cells if c.done < 20]
+    L += ["## Trials per cell", ""]
+    if short:
+        L.append("The issue asks for ≥ 20 trials per tier; these cells have fewer done trials: "
+                 + "; ".join(f"{c.tier} at φ̄ {c.phi:g} ({c.scene.partition(' | ')[0]}): {c.done}"
+                             for c in sorted(short, key=_key)) + ".")
+    else:
+        L.append("Every cell has ≥ 20 done trials.")
+    L.append("")
+    return "\n".join(L)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m analysis.tiers", description=__doc__.splitlines()[0])
+    ap.add_argument("paths", nargs="+", help="store directories (with dataset.nc) or dataset files")
+    ap.add_argument("--doc", default=None, help="write the markdown page here (default: print it)")
+    ap.add_argument("--note", default="", help="a paragraph added under the method (e.g. budget)")
+    a = ap.parse_args(argv)
+    try:
+        dss = load(a.paths)
+        cells = [c for ds in dss for c in cells_of(ds)]
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    text = render(cells, comparisons(cells), [str(p) for p in a.paths], a.note)
+    if a.doc:
+        Path(a.doc).write_text(text, encoding="utf-8")
+    else:
+        print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
