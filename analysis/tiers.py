@@ -47,6 +47,7 @@ class Cell:
     wall_time: float               # mean seconds per done trial
     campaign: str
     numerics: str
+    geometry: str = ""             # the test cell as the lattice resolves it (w/d, a/d snapped)
 
     @property
     def p(self) -> float:
@@ -101,6 +102,23 @@ def scene_label(ds: xr.Dataset) -> str:
     return ", ".join(parts) + f" | {ds.attrs.get('reduced_scene_differs', '?')}"
 
 
+def lattice_geometry(ds: xr.Dataset) -> str:
+    """w/d and ridge height a/d of the dataset's test cell as its lattice resolves them (walls and
+    ridges snap to nodes, so a tier changes the geometry too), from the campaign text it carries;
+    "" when the dataset carries no campaign (e.g. synthetic test data)."""
+    text = ds.attrs.get("campaign_yaml")
+    if not text:
+        return ""
+    from clogcampaign.expand import points
+    from clogcampaign.spec import parse_campaign
+    from solver import Scene
+    spec = parse_campaign(str(text))
+    p = points(spec)[0].params
+    der = Scene.from_campaign(p, spec.scene).derived
+    return (f"w/d {der['w_d_effective']:.3g}, a/d {der['a_d_effective']:.3g}, "
+            f"{der['nx']}×{der['ny']}×{der['nz']} nodes")
+
+
 def cells_of(ds: xr.Dataset) -> list[Cell]:
     """One Cell per φ̄ of a dataset whose only multi-valued axis is phi."""
     for dim in ds["clogged"].dims:
@@ -112,6 +130,7 @@ def cells_of(ds: xr.Dataset) -> list[Cell]:
     numerics = (f"d/δx {ds.attrs.get('numerics_resolution', '?')}, "
                 f"{str(ds.attrs.get('numerics_collision', '?')).upper()} τ {ds.attrs.get('numerics_tau', '?')}, "
                 f"{ds.attrs.get('numerics_precision', '?')}")
+    geometry = lattice_geometry(ds)
     out = []
     for phi in np.asarray(ds["phi"]).ravel():
         sel = {d: 0 for d in ds["clogged"].dims if d not in ("phi", "trial")}
@@ -126,7 +145,8 @@ def cells_of(ds: xr.Dataset) -> list[Cell]:
                         pending=int((status == "pending").sum()),
                         phi_achieved=float(np.nanmean(pa)) if pa.size else math.nan,
                         wall_time=float(np.nanmean(wt)) if wt.size else math.nan,
-                        campaign=str(ds.attrs.get("campaign_name", "")), numerics=numerics))
+                        campaign=str(ds.attrs.get("campaign_name", "")), numerics=numerics,
+                        geometry=geometry))
     return out
 
 
@@ -198,17 +218,19 @@ def render(cells: list[Cell], comps: list[Comparison], sources: list[str], note:
     if note:
         L += [note, ""]
     L += ["Failed trials (numerical failure, never an outcome) and pending trials are counted and not "
-          "used. φ̄ achieved is the mean injection-region solid fraction of the done trials; wall s is "
+          "used. Lattice geometry is the aperture w/d and ridge height a/d as the tier's lattice resolves "
+          "them (walls and ridges snap to nodes, so a tier also changes the geometry by up to half a "
+          "node). φ̄ achieved is the mean injection-region solid fraction of the done trials; wall s is "
           "the mean wall time per done trial as recorded (shared, loaded machine: indicative only).", ""]
     scenes = list(dict.fromkeys(c.scene for c in sorted(cells, key=_key)))
     for s in scenes:
         grid, _, red = s.partition(" | ")
         L += [f"## Scene: {grid}", "", f"Reduced scene: {red}", "",
-              "| φ̄ | tier | numerics | clogged / done | failed | pending | P | Wilson 95 % | φ̄ achieved | wall s | campaign |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| φ̄ | tier | numerics | lattice geometry | clogged / done | failed | pending | P | Wilson 95 % | φ̄ achieved | wall s | campaign |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for c in sorted((c for c in cells if c.scene == s), key=_key):
             lo, hi = c.wilson()
-            L.append(f"| {c.phi:g} | {c.tier} | {c.numerics} | {c.clogged} / {c.done} | {c.failed} | "
+            L.append(f"| {c.phi:g} | {c.tier} | {c.numerics} | {c.geometry or '–'} | {c.clogged} / {c.done} | {c.failed} | "
                      f"{c.pending} | {_fmt(c.p)} | [{_fmt(lo)}, {_fmt(hi)}] | {_fmt(c.phi_achieved, 3)} | "
                      f"{_fmt(c.wall_time, 1)} | {c.campaign} |")
         L.append("")

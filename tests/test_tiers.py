@@ -121,8 +121,8 @@ def test_page_is_generated_with_counts_and_short_cells(tmp_path):
     text = doc.read_text()
     assert text.startswith("# Clogging-level check of the fidelity tiers")
     assert "Budget: test." in text and "Do not edit by hand" in text
-    assert "| 0.2 | paper | d/δx 10, BGK τ 1.0, f64 | 8 / 20 |" in text
-    assert "| 0.3 | screening | d/δx 6, BGK τ 1.0, f64 | 12 / 14 | 0 | 6 |" in text
+    assert "| 0.2 | paper | d/δx 10, BGK τ 1.0, f64 | – | 8 / 20 |" in text
+    assert "| 0.3 | screening | d/δx 6, BGK τ 1.0, f64 | – | 12 / 14 | 0 | 6 |" in text
     assert "changes P beyond sampling error: yes" in text      # 12/14 vs 3/14
     assert "fewer done trials" in text and "screening at φ̄ 0.3" in text and ": 14" in text
     assert tiers.main([str(tmp_path / "nowhere")]) == 2
@@ -133,3 +133,12 @@ def test_a_dataset_with_two_scenes_is_refused():
     ds2 = xr.concat([ds, ds.assign_coords(w_d=[2.4])], dim="w_d")
     with pytest.raises(ValueError, match="w_d"):
         tiers.cells_of(ds2)
+
+
+def test_lattice_geometry_from_the_campaign_text():
+    text = ("name: t\nseed: 1\ntrials: 1\nscene: {fidelity: standard, h_d: 3, l_d: 8, "
+            "ridge: {count: 2}, stop_D: 10}\ngrid: {w_d: 1.8, St: 0.3, phi: 0.2}\n")
+    ds = make_ds("standard", {0.2: outcomes(1, 2)})
+    ds.attrs["campaign_yaml"] = text
+    # d/δx 8: w = 1.8 d = 14.4 nodes snaps to 14 (1.75 d), a = 0.8 node to 1 (0.125 d)
+    assert tiers.lattice_geometry(ds).startswith("w/d 1.75, a/d 0.125, ")
