@@ -41,6 +41,7 @@ from solver.lbm.fluid import Fluid
 from solver.lbm.geometry import flat_channel, test_cell
 from solver.scene import lattice_time_step, mean_velocity_from_gradient, pressure_gradient
 from . import dem as _dem
+from . import stokes_pair as _sp
 from .dem import Record, D, RHO_F, NU, RHO_RATIO, SIGMA
 from .registry import register
 
@@ -270,20 +271,22 @@ def figure3a_fine() -> Record:
 # 2. Figure 3(b): drag + lubrication of two approaching spheres
 # ----------------------------------------------------------------------------------------------
 def single_sphere_drag(u_si, resolution=10, box_d=(10, 5, 5), d=D, steady_viscous_times=4.0,
-                       tau=TAU, collision="bgk", precision="f64"):
+                       tau=TAU, collision="bgk", precision="f64", method="linear"):
     """Drag (N, magnitude) on one sphere moving at constant ``u_si`` (+x) through the same periodic
     box, the fluid's net momentum held at zero by a uniform body force equal to the particle's
     momentum input (−F_h/Σ(1 − B) per node, so the box is a periodic array of spheres moving
     through fluid at rest on average, the frame of the symmetric pair). Averaged over the last
     node crossing (1/u_lu steps) after ``steady_viscous_times`` d²/ν. Returns (F, history).
-    ``tau``, ``collision``, ``precision`` select the LBM (δt follows τ)."""
+    ``tau``, ``collision``, ``precision`` select the LBM (δt follows τ); ``method`` the solid
+    fraction map ("linear" production ε or "exact" sub-sampling)."""
     dtype = _dtype(precision)
     N = int(resolution)
     u = scene_units(d, N, tau=tau)
     shape = tuple(int(round(b * N)) for b in box_d)
     L = np.array(shape) * u.dx_si
     st = make_state([0.5 * L], d / 2, RHO_RATIO * RHO_F, velocity=[[u_si, 0, 0]], fixed=[1])
-    cs = CoupledSystem.periodic_box(shape, u, st, tau=tau, collision=collision, dtype=dtype)
+    cs = CoupledSystem.periodic_box(shape, u, st, tau=tau, collision=collision, dtype=dtype,
+                                    method=method)
     u_lu = u_si * u.dt_si / u.dx_si
     n_cross = int(math.ceil(1.0 / u_lu))
     n_steady = int(math.ceil(steady_viscous_times * d * d / NU / u.dt_si))
@@ -299,24 +302,93 @@ def single_sphere_drag(u_si, resolution=10, box_d=(10, 5, 5), d=D, steady_viscou
     return float(-F[-n_cross:].mean()), F
 
 
+def _best_eta_e(zetas_d, f_over_fst, fst_unbounded_over_box):
+    """η_e/d minimising the worst relative error of F/F_St against 1 + s·(d/4)/(ζ + η_e) over the
+    sampled ζ/d, for s = F_St,unbounded/F_St,box (reading 1, the records) and s = 1 (lubrication
+    relative to the unbounded Stokes drag). Returns {reading: {eta_e_over_d, worst_rel_error}}."""
+    from scipy.optimize import minimize_scalar
+
+    out = {}
+    for name, s in (("box_F_St", fst_unbounded_over_box), ("unbounded_ratio", 1.0)):
+        def worst(eta, s=s):
+            return float(np.max(np.abs(f_over_fst / (1.0 + s * 0.25 / (zetas_d + eta)) - 1.0)))
+        r = minimize_scalar(worst, bounds=(1e-4, 0.3), method="bounded", options={"xatol": 1e-5})
+        out[name] = {"eta_e_over_d": float(r.x), "worst_rel_error": float(r.fun)}
+    return out
+
+
 def figure3b_lubrication(resolution=10, box_d=(10, 5, 5), re_p=0.2, zeta0_d=2.0, eta_e_d=0.034,
                          zetas_d=(0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0), tol=0.10, d=D,
-                         zeta_stop_d=0.005, tau=TAU, collision="bgk", precision="f64") -> list[Record]:
+                         zeta_stop_d=0.005, tau=TAU, collision="bgk", precision="f64",
+                         method="linear", exact_tol=0.10) -> list[Record]:
     """Figure 3(b): total hydrodynamic force on two spheres approached at constant velocity.
 
     Set-up: both spheres prescribed (DEM ``fixed``) at ±u along x, u = ``re_p`` ν/d (particle
     Reynolds number u d/ν), relative velocity ū = 2u, started ``zeta0_d``·d apart at the box centre
     from fluid at rest. F = mean of the two spheres' |F_x| (equal by symmetry), recorded every
     LBM step against the gap ζ the map saw. F_St = the drag on one sphere moving at the same u in
-    the same box (:func:`single_sphere_drag`, measured). Reference: F_ref = F_St + F_lub (2.11) with
-    ū = 2u and η_e = ``eta_e_d``·d, i.e. F_ref/F_St = 1 + F_lub/F_St. One Record per ζ/d in
-    ``zetas_d`` (value F/F_St measured, interpolated linearly in ζ between steps; tolerance
-    relative ``tol`` = 10 %) plus a summary Record (worst relative error). The unbounded Stokes
-    drag 3πρνdu and the ratio F_St/(3πρνdu) are in details. Torque not applied.
-    Fine case: d/δx = 10 in 10d × 5d × 5d. ``tau``, ``collision``, ``precision`` select the LBM
-    (δt follows τ), for both the pair and the single-sphere F_St run."""
+    the same box (:func:`single_sphere_drag`, measured; a periodic array with zero mean flow).
+
+    The paper (§2.3) says only that two smooth spheres are "approached at constant velocity" and
+    the total force on each is measured, normalised by "the Stokes drag force F_St", with ū in
+    (2.11) "the relative velocity"; it gives neither the box, nor whether one or both spheres move,
+    nor whether F_St is 3πρνdu or a measured drag. Here both move (ū = 2u, the symmetric case).
+
+    Records, two references:
+
+    1. The issue's: F_ref/F_St = 1 + F_lub/F_St with (2.11), ū = 2u, η_e = ``eta_e_d``·d, F_lub
+       divided by the same measured box F_St. One Record per ζ/d in ``zetas_d`` (value F/F_St,
+       interpolated linearly in ζ; tolerance relative ``tol`` = 10 %), plus the summary Record
+       (last; worst relative error, the tables of both references in details).
+    2. Exact Stokes flow for smooth spheres of the mapped radius in the same box: Maude (1961) /
+       Brenner (1961) pair resistance λ with the periodic images at point-force order
+       (Hasimoto 1959), F/F_St = :func:`~solver.verification.stokes_pair.pair_force_in_box` /
+       :func:`~solver.verification.stokes_pair.periodic_drag_factor` (both F normalised by box
+       drag, so the PSM's own drag error largely cancels). Records ``..._exact_zeta…`` for the
+       ζ/d of ``zetas_d`` with ζ ≥ (2/3)δx, where the paper (§2.3) says the LBM gets the total
+       force right; tolerance relative ``exact_tol`` = 10 %.
+
+    Findings (measured with this function's set-up, 10d × 5d × 5d, Re_p = 0.2, BGK; the
+    machine was loaded, which does not affect the numbers):
+
+    - (2.11) is only the leading lubrication term: the exact smooth-sphere λ is 22–28 % above
+      Stokes + (2.11) with η_e = 0 over ζ/d = 0.1–1 (λ = a/2h + (9/20) ln(a/h) + 1.35 + … near
+      contact, 1 + 3a/2ℓ far away; Stokes + (2.11) omits the log, the constant and the far-field
+      interaction). The issue's reference is an approximation, not an exact value.
+    - The periodic box raises one sphere's drag by 1.413 (point-force theory for the mapped
+      radius; measured 1.333 at d/δx = 10), the symmetric pair (net force 0, no backflow) only by
+      6–10 % at ζ/d = 0.1–1.5. Dividing F_lub by the box F_St (reading 1, the records) lowers the
+      reference's lubrication part by 1.33; the other reading, 1 + (d/4)/(ζ + η_e) (lubrication
+      relative to the unbounded Stokes drag), is in details as ``reference_unbounded_ratio``.
+      Neither matches within 10 % over ζ/d = 0.01–1 with η_e/d = 0.034. Reading 1 at
+      d/δx = 10: −18 % (0.01), −10 % (0.02), +11 % (0.1), +14 % (0.2); no η_e brings it within
+      10 % (best η_e/d = 0.037, worst error 14 %: the shape differs). The other reading: −36 %
+      (0.01), within 7 % for ζ/d ≥ 0.1; its best fit η_e/d = 0.061 (worst 5 %).
+    - Resolution (τ = 1): F/F_St at ζ/d = 0.01 is 3.60, 4.31, 4.83 at d/δx = 8, 10, 12 (vs
+      reading 1: −33 %, −18 %, −7 %; at 0.2: +9 %, +14 %, +18 %). The best-fit η_e scales with δx,
+      not d: 0.079, 0.061, 0.050 d (≈ 0.6 δx) in the other reading, 0.052, 0.037, 0.029 d in
+      reading 1. So η_e/d = 0.034 is a property of d/δx = 10, as the paper says.
+    - Against exact Stokes flow in the box (mapped radius) the deficit shrinks with resolution:
+      at ζ/d = 0.1: −29, −24, −19 %; 0.2: −15, −12, −10 %; 0.5: −6, −4 to −5, −4 %; 1.0: −1 %
+      (d/δx 8, 10, 12; 10 from a start 2d or 1d apart).
+      The PSM sphere's hydrodynamic radius is smaller than the mapped one; read off the
+      single-sphere box drag (:func:`~solver.verification.stokes_pair.hydrodynamic_radius`) it is
+      a − 0.24, 0.21, 0.19 δx (d/δx 8, 10, 12; README: ≈ 0.19 δx from Zick & Homsy), so the
+      hydrodynamic gap is ζ + 0.4–0.5 δx. With that radius and gap the exact theory matches within
+      4.3 % for ζ/d ≥ 0.1 at every resolution (details ``exact_hydrodynamic_radius``); the deficit
+      left, −8 to −9 % at ζ/d = 0.05 and −18 to −27 % at 0.01, is the unresolved gap (< ½ δx):
+      the nodes the two spheres share carry the ε-weighted mean of ±u (≈ 0), and the squeeze
+      flow through them is not represented.
+    - Not a bug: the two spheres' forces are equal and opposite to 4e-14 (split by ε share), the
+      exact sub-sampled ε changes F/F_St by ≤ 1.1 % (d/δx = 8), starting 1d instead of 2d apart
+      changes it by < 0.5 % at ζ/d ≤ 0.3. τ matters: at d/δx = 8, τ = 0.8 gives a smaller radius
+      deficit (0.15 δx) and F/F_St 3.97 instead of 3.60 at ζ/d = 0.01 (+10 %).
+
+    Torque not applied. ``tau``, ``collision``, ``precision``, ``method`` select the LBM and the
+    solid-fraction map (δt follows τ) for both the pair and the single-sphere F_St run.
+    Fine case: d/δx = 10 in 10d × 5d × 5d."""
     t0 = time.perf_counter()
-    lb = {"tau": tau, "collision": collision, "precision": precision}
+    lb = {"tau": tau, "collision": collision, "precision": precision, "method": method}
     dtype = _dtype(precision)
     N = int(resolution)
     u = scene_units(d, N, tau=tau)
@@ -328,7 +400,8 @@ def figure3b_lubrication(resolution=10, box_d=(10, 5, 5), re_p=0.2, zeta0_d=2.0,
     sep = d + zeta0_d * d
     st = make_state([[c[0] - sep / 2, c[1], c[2]], [c[0] + sep / 2, c[1], c[2]]], d / 2,
                     RHO_RATIO * RHO_F, velocity=[[u_si, 0, 0], [-u_si, 0, 0]], fixed=[1, 1])
-    cs = CoupledSystem.periodic_box(shape, u, st, tau=tau, collision=collision, dtype=dtype)
+    cs = CoupledSystem.periodic_box(shape, u, st, tau=tau, collision=collision, dtype=dtype,
+                                    method=method)
     Z, F = [], []
     while True:
         z = _gap_pair(cs.state)
@@ -341,24 +414,57 @@ def figure3b_lubrication(resolution=10, box_d=(10, 5, 5), re_p=0.2, zeta0_d=2.0,
     Z = np.array(Z)[::-1]
     F = np.array(F)[::-1]
     u_rel = 2.0 * u_si
-    out = []
-    errs = []
-    rows = []
+    f0 = stokes_drag(u_si, d)
+    # exact theory, lengths in units of d
+    box = tuple(float(s) / N for s in shape)
+    a = 0.5
+    kb = _sp.periodic_drag_factor(a, box)
+    a_h = _sp.hydrodynamic_radius(F_st / f0, a, box)
+    kb_h = _sp.periodic_drag_factor(a_h, box)
+    gap_shift = 2.0 * (a - a_h)
+    out, exact_out = [], []
+    errs, exact_errs = [], []
+    rows, exact_rows = [], []
     for zd in zetas_d:
         f = float(np.interp(zd * d, Z, F))
-        ref = 1.0 + float(lubrication_force(u_rel, zd * d, d, eta_e_d * d)) / F_st
         val = f / F_st
+        ref = 1.0 + float(lubrication_force(u_rel, zd * d, d, eta_e_d * d)) / F_st
         err = val / ref - 1.0
         errs.append(err)
-        rows.append({"zeta_d": zd, "F_over_FSt": val, "reference": ref, "rel_error": err})
+        ref_unb = 1.0 + float(lubrication_force(u_rel, zd * d, d, eta_e_d * d)) / f0
+        lam = _sp.two_sphere_approach_lambda(zd / a)
+        smooth = 1.0 + float(lubrication_force(u_rel, zd * d, d, 0.0)) / f0
+        ex = _sp.pair_force_in_box(zd, a, box) / kb
+        ex_h = _sp.pair_force_in_box(zd + gap_shift, a_h, box) / kb_h
+        rows.append({"zeta_d": zd, "F_over_FSt": val, "reference": ref, "rel_error": err,
+                     "reference_unbounded_ratio": ref_unb, "rel_error_unbounded_ratio": val / ref_unb - 1.0})
+        exact_rows.append({"zeta_d": zd, "F_over_FSt": val, "exact_in_box": ex,
+                           "rel_error": val / ex - 1.0, "exact_unbounded_lambda": lam,
+                           "stokes_plus_2_11_smooth": smooth,
+                           "stokes_plus_2_11_smooth_vs_lambda": smooth / lam - 1.0,
+                           "exact_hydrodynamic_radius": ex_h, "rel_error_hydrodynamic": val / ex_h - 1.0})
         out.append(Record(f"coupled_figure3b_N{N}_zeta{zd:g}d", GROUP, val, ref, tol, "F/F_St (rel. tol)",
                           abs(err) <= tol, {"zeta_over_d": zd, "rel_error": err}))
+        if zd * N >= 2.0 / 3.0:
+            e = val / ex - 1.0
+            exact_errs.append(e)
+            exact_out.append(Record(f"coupled_figure3b_N{N}_exact_zeta{zd:g}d", GROUP, val, ex, exact_tol,
+                                    "F/F_St vs exact Stokes pair in the box (rel. tol)", abs(e) <= exact_tol,
+                                    {"zeta_over_d": zd, "rel_error": e, "exact_unbounded_lambda": lam,
+                                     "box_pair_factor": _sp.pair_force_in_box(zd, a, box) / lam,
+                                     "box_single_factor": kb}))
     worst = max(errs, key=abs)
-    f0 = stokes_drag(u_si, d)
+    out.extend(exact_out)
+    fits = _best_eta_e(np.array(zetas_d), np.array([r["F_over_FSt"] for r in rows]), f0 / F_st)
     out.append(Record(f"coupled_figure3b_N{N}_worst", GROUP, worst, 0.0, tol, "relative error of F/F_St",
                       all(abs(e) <= tol for e in errs),
-                      {"table": rows, "F_St_N": F_st, "F_St_unbounded_N": f0,
-                       "F_St_over_unbounded": F_st / f0, "u_m_s": u_si, "Re_p": re_p,
+                      {"table": rows, "exact_table": exact_rows,
+                       "exact_worst_rel_error": max(exact_errs, key=abs) if exact_errs else None,
+                       "eta_e_best_fit": fits,
+                       "F_St_N": F_st, "F_St_unbounded_N": f0,
+                       "F_St_over_unbounded": F_st / f0, "box_single_factor_theory": kb,
+                       "hydrodynamic_radius_over_d": a_h,
+                       "radius_deficit_over_dx": (a - a_h) * N, "u_m_s": u_si, "Re_p": re_p,
                        "eta_e_over_d": eta_e_d, "resolution": N, "box_d": list(box_d),
                        "zeta0_over_d": zeta0_d, "apply_torque": False, **lb,
                        "curve_zeta_over_d": _sub(Z / d), "curve_F_over_FSt": _sub(F / F_st),
@@ -770,7 +876,17 @@ def figure11_attachment(hamakers=FIG11_HAMAKER, w_ds=FIG11_WD, diameters=FIG11_D
     8.4e-21 J, w/d = 1.8, ⟨v⟩* decreases with d (each step beyond the bisection width; this
     series is bisected to ``rel_tol_d`` = 2 % because the trend is weak: at fixed w/d and d/δx the
     Stokes-flow drag and F_a are both ∝ d, so only fluid inertia makes ⟨v⟩* fall with d). Torque
-    not applied. The paper's range 0.017–0.202 m s⁻¹ is in details."""
+    not applied. The paper's range 0.017–0.202 m s⁻¹ is in details.
+
+    Figure 11(b) scaling (issue 5 review): F_a,p-w/d is constant to 1e-4 over d = 5–10 µm (all
+    DLVO terms are Derjaguin, ∝ R) and at fixed w/d, a/d the Stokes drag is ∝ μ d ⟨v⟩, so
+    ⟨v⟩* cannot depend on d in Stokes flow. The paper's explanation (drag "quadratic with both d
+    and the channel velocity", an inertial drag) would give ⟨v⟩* ∝ d^-1/2, −29 % from 5 to 10 µm
+    (details ``quadratic_drag_scaling_ratio``). Measured (d/δx = 10, 2 % bisection): ⟨v⟩* = 0.105,
+    0.101, 0.098 m s⁻¹ at d = 5, 7.5, 10 µm (−6.6 %), at Re_p = ⟨v⟩*d/ν = 0.52, 0.76, 0.98; an
+    Oseen factor 1 + 3Re/16 with Re from the undisturbed velocity at the centre (1.2⟨v⟩ at
+    w/d = 1.8) predicts −8 %. The weak decrease is the inertia the lattice resolves; the paper's
+    strong one is not what its own Re (< 1) implies."""
     t0 = time.perf_counter()
     out = []
     table = {}
@@ -802,12 +918,19 @@ def figure11_attachment(hamakers=FIG11_HAMAKER, w_ds=FIG11_WD, diameters=FIG11_D
         cell = AttachmentCell(1.8, dd, resolution, h_d=h_d, l_d=l_d).develop()
         v, br, runs = critical_velocity(cell, 8.4e-21, rel_tol_d, horizon_visc)
         rows_d.append({"d_m": dd, "v_star_m_s": v, "bracket": list(br), "runs": runs,
-                       "F_a_N": dlvo.max_adhesion_force("wall", 8.4e-21, dd)})
+                       "F_a_N": dlvo.max_adhesion_force("wall", 8.4e-21, dd),
+                       "F_a_over_d_N_m": dlvo.max_adhesion_force("wall", 8.4e-21, dd) / dd,
+                       "Re_p_at_v_star": v * dd / NU})
     dec = all(rows_d[i + 1]["bracket"][1] < rows_d[i]["bracket"][0] for i in range(len(rows_d) - 1))
     out.append(Record("coupled_figure11b_decreases_with_d", GROUP,
                       rows_d[-1]["v_star_m_s"] / rows_d[0]["v_star_m_s"], 1.0, rel_tol,
                       "v*(d max) / v*(d min), must be < 1", bool(dec),
-                      {"rows": rows_d, "hamaker_J": 8.4e-21, "w_d": 1.8}))
+                      {"rows": rows_d, "hamaker_J": 8.4e-21, "w_d": 1.8,
+                       "stokes_scaling_ratio": 1.0,
+                       "quadratic_drag_scaling_ratio": math.sqrt(min(diameters) / max(diameters)),
+                       "scaling_note": "F_a ∝ d (Derjaguin); Stokes drag at fixed w/d ∝ μ d ⟨v⟩, "
+                       "so v* is independent of d in Stokes flow; the paper's explanation (drag "
+                       "quadratic in d and ⟨v⟩, i.e. inertial) gives v* ∝ d^-1/2"}))
     for r in out:
         r.details.update({"resolution": resolution, "h_d": h_d, "l_d": l_d,
                           "horizon_viscous_times": horizon_visc, "apply_torque": False,
