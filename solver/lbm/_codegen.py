@@ -8,6 +8,7 @@ what lets LLVM vectorise the inner z loop; a 4-D array or a loop over a tuple in
 from __future__ import annotations
 
 import os
+import re
 
 from solver.lbm.lattice import C, W, OPP, Q
 
@@ -39,6 +40,25 @@ def _tuple(names):
 FS = [f"f{i}" for i in range(Q)]
 
 
+_LIT = {"1.0": "one", "0.5": "half", "1.5": "c15", "3.0": "c3", "4.5": "c45", "9.0": "c9"}
+CONSTS = "one, half, c15, c3, c45, c9, W0, W1, W2"
+
+
+def _typed(lines, like):
+    """Body lines with the float literals replaced by constants typed after ``like``.
+
+    Prepends ``one, half, ... = consts(like)`` (see :mod:`solver.lbm._typed`): with bare literals
+    a float32 node would compute in float64.
+    """
+    out = [f"    {CONSTS} = consts({like})"]
+    for ln in lines:
+        ln = re.sub(r"(?<![\w.])(1\.0|0\.5|1\.5|3\.0|4\.5|9\.0)(?![\w.])", lambda m: _LIT[m.group(1)], ln)
+        assert not re.search(r"(?<![\w.])\d+\.\d*", ln), ln
+        out.append(ln)
+    return out
+
+
+
 def gen_equilibrium():
     body = []
     body.append("    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)")
@@ -49,22 +69,37 @@ def gen_equilibrium():
             body.append(f"    cu = {_cu(i)}")
             body.append(f"    e{i} = {_w(i)} * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)")
     body.append("    return " + _tuple([f"e{i}" for i in range(Q)]))
+    body = _typed(body, "rho")
+    sh = ["    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)", "    e0 = W0 * (rs - rho * u2)"]
+    for i in range(1, Q):
+        sh.append(f"    cu = {_cu(i)}")
+        sh.append(f"    e{i} = {_w(i)} * (rs + rho * (3.0 * cu + 4.5 * cu * cu - u2))")
+    sh.append("    return " + _tuple([f"e{i}" for i in range(Q)]))
+    sh = _typed(sh, "rho")
     return HEADER + '''"""D3Q19 second-order equilibrium.
 
 f^eq_i(ρ, u) = w_i ρ [1 + 3 c_i·u + (9/2)(c_i·u)² − (3/2) u²]  (Krüger et al. 2017, eq. 3.54 with
-c_s² = 1/3). Lattice units: ρ in mass per δx³, u in δx/δt.
+c_s² = 1/3). Lattice units: ρ in mass per δx³, u in δx/δt. Computed in the float type of ρ.
 """
 from numba import njit
 
-W0 = 1.0 / 3.0
-W1 = 1.0 / 18.0
-W2 = 1.0 / 36.0
+from solver.lbm._typed import consts
 
 
 @njit(cache=True)
 def equilibrium(rho, ux, uy, uz):
     """19-tuple f^eq_i(ρ, u) of the D3Q19 second-order equilibrium (lattice units)."""
-''' + "\n".join(body) + "\n"
+''' + "\n".join(body) + '''
+
+
+@njit(cache=True)
+def equilibrium_shifted(rs, rho, ux, uy, uz):
+    """19-tuple f^eq_i(ρ, u) − s w_i in the shifted storage (f_i − s w_i), rs = ρ − s.
+
+    = w_i [rs + ρ (3 c_i·u + (9/2)(c_i·u)² − (3/2) u²)]: the same equation 3.54 without forming
+    ρ − s in floating point (float32 storage, s = 1, keeps the small deviations exact).
+    """
+''' + "\n".join(sh) + "\n"
 
 
 def gen_collision():
@@ -85,13 +120,14 @@ def gen_collision():
         t.append(f"    o{i} = -sp - sm")
         t.append(f"    o{j} = -sp + sm")
     t.append("    return " + _tuple([f"o{i}" for i in range(Q)]))
+    t = _typed(t, "omp")
     # fused TRT + Guo, pair-wise (fewer flops: the equilibrium is never formed per direction)
     g = ["    " + ", ".join(FS) + " = f",
          "    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)",
          "    uf = ux * Fx + uy * Fy + uz * Fz",
          "    ap = 1.0 - 0.5 * omp",
          "    am = 1.0 - 0.5 * omm",
-         "    r0 = rho * (1.0 - u2)",
+         "    r0 = rs - rho * u2",
          "    q0 = f0 - omp * (f0 - W0 * r0) - 3.0 * W0 * ap * uf"]
     for i in range(1, Q, 2):
         j = OPP[i]
@@ -105,18 +141,17 @@ def gen_collision():
         g.append(f"    q{i} = f{i} - dp - dm")
         g.append(f"    q{j} = f{j} - dp + dm")
     g.append("    return " + _tuple([f"q{i}" for i in range(Q)]))
+    g = _typed(g, "rho")
     return HEADER + '''"""Moments and collision operators (BGK, TRT) for D3Q19.
 
 BGK is TRT with ω⁻ = ω⁺ = 1/τ. TRT (Ginzburg et al. 2008, Commun. Comput. Phys. 3, 427):
 Ω_i = −ω⁺(f_i⁺ − f_i^{eq+}) − ω⁻(f_i⁻ − f_i^{eq−}), f_i^± = (f_i ± f_ī)/2; the magic parameter
 Λ = (1/ω⁺ − ½)(1/ω⁻ − ½) = 3/16 is chosen by :func:`solver.lbm.lattice.trt_tau_minus`.
-Lattice units throughout.
+Lattice units throughout; computed in the float type of the populations.
 """
 from numba import njit
 
-W0 = 1.0 / 3.0
-W1 = 1.0 / 18.0
-W2 = 1.0 / 36.0
+from solver.lbm._typed import consts
 
 
 @njit(cache=True)
@@ -132,12 +167,14 @@ def collide_trt(f, feq, omp, omm):
 
 
 @njit(cache=True)
-def trt_guo_post(f, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm):
+def trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm):
     """Post-collision 19-tuple f + Ω_TRT + S_Guo, evaluated pair-wise (i, ī).
 
     Same result as f + collide_trt(f, equilibrium(ρ, u)) + guo_source(u, F) (Ginzburg et al.
     2008; Guo et al. 2002) with f^{eq±} and S^± formed directly: f^{eq+}_i = w_i ρ(1 − 1.5u² +
-    4.5(c_i·u)²), f^{eq−}_i = 3 w_i ρ c_i·u. Lattice units.
+    4.5(c_i·u)²), f^{eq−}_i = 3 w_i ρ c_i·u. Works in the shifted storage f_i − s w_i (s = 0 for
+    float64, 1 for float32) with rs = Σ_i (f_i − s w_i) = ρ − s: f^{eq+}_i − s w_i = w_i (rs −
+    1.5ρu² + 4.5ρ(c_i·u)²); the odd parts do not shift. Lattice units.
     """
 ''' + "\n".join(g) + "\n"
 
@@ -152,17 +189,17 @@ def gen_forcing():
         b.append(f"    cf = {_cu(i, 'Fx', 'Fy', 'Fz')}")
         b.append(f"    s{i} = {_w(i)} * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)")
     b.append("    return " + _tuple([f"s{i}" for i in range(Q)]))
+    b = _typed(b, "ux")
     return HEADER + '''"""Guo forcing for a body-force density F (Guo, Zheng & Shi 2002, Phys. Rev. E 65, 046308).
 
 Source S_i = w_i [(1 − ω⁺/2)(9(c_i·u)(c_i·F) − 3 u·F) + (1 − ω⁻/2) 3 c_i·F], the TRT split of
 Guo's (1 − ω/2) w_i [3(c_i − u) + 9(c_i·u)c_i]·F (Seta 2013, Phys. Rev. E 87, 063304); with
-u = (Σ f_i c_i + F/2)/ρ. F is force per δx³ (lattice units, mass δx/δt² per δx³).
+u = (Σ f_i c_i + F/2)/ρ. F is force per δx³ (lattice units, mass δx/δt² per δx³). Computed in
+the float type of u.
 """
 from numba import njit
 
-W0 = 1.0 / 3.0
-W1 = 1.0 / 18.0
-W2 = 1.0 / 36.0
+from solver.lbm._typed import consts
 
 
 @njit(cache=True)
@@ -186,6 +223,7 @@ def gen_psm_node():
     for i in range(Q):
         s.append(f"    q{i} = (s{i} - f{i}) + a * (f{i} - e{i})")
     s.append("    return " + _tuple([f"q{i}" for i in range(Q)]))
+    s = _typed(s, "omp")
     mom = []
     for a, name in enumerate(("mx", "my", "mz")):
         plus = [f"q[{i}]" for i in range(Q) if C[i][a] == 1]
@@ -197,9 +235,11 @@ def gen_psm_node():
 NEBB (non-equilibrium bounce-back): Ω^s_i = f_ī − f^eq_ī(ρ, u) + f^eq_i(ρ, u_s) − f_i.
 Superposition: Ω^s_i = f^eq_i(ρ, u_s) − f_i + (1 − ω)(f_i − f^eq_i(ρ, u)).
 Both enter f⁺ = f + (1 − B)[Ω + S] + B Ω^s; the force on the solid is −B Σ_i Ω^s_i c_i.
-Lattice units.
+Lattice units. Any consistent shift of f, f^eq, f^eq_s (f_i − s w_i storage) leaves Ω^s unchanged.
 """
 from numba import njit
+
+from solver.lbm._typed import consts
 
 
 @njit(cache=True)
@@ -221,7 +261,7 @@ def momentum_of(q):
 
 
 def _load_plain(dst, src):
-    return f"{dst} = {src} + wsh * {_wv(dst)}"
+    return f"{dst} = {src}"
 
 
 def _wv(i):
@@ -240,13 +280,13 @@ def _blocked(ind, load_expr, store_expr):
     out = []
     for u in range(UNROLL):
         for i in range(Q):
-            out.append(f"{ind}f{i}_{u} = {load_expr(i, u)} + wsh * {_wv(i)}")
+            out.append(f"{ind}f{i}_{u} = {load_expr(i, u)}")
     for u in range(UNROLL):
         tup = "(" + ", ".join(f"f{i}_{u}" for i in range(Q)) + ",)"
-        out.append(f"{ind}p_{u} = node_fluid({tup}, Fx, Fy, Fz, omp, omm)")
+        out.append(f"{ind}p_{u} = node_fluid({tup}, Fx, Fy, Fz, omp, omm, wsh)")
     for i in range(Q):
         for u in range(UNROLL):
-            out.append(f"{ind}{store_expr(i, u)} = p_{u}[{i}] - wsh * {_wv(i)}")
+            out.append(f"{ind}{store_expr(i, u)} = p_{u}[{i}]")
     return "\n".join(out)
 
 
@@ -256,12 +296,12 @@ def _psm_call(ind, tup, kx, lane=""):
         f"{ind}b{lane} = B[x, y, {kx}]",
         f"{ind}if b{lane} > 0.0:",
         f"{ind}    p{lane}, gx, gy, gz = node_psm({tup}, Fx, Fy, Fz, omp, omm, b{lane}, "
-        f"us[0, x, y, {kx}], us[1, x, y, {kx}], us[2, x, y, {kx}], superpose)",
+        f"us[0, x, y, {kx}], us[1, x, y, {kx}], us[2, x, y, {kx}], superpose, wsh)",
         f"{ind}    fout[0, x, y, {kx}] = gx",
         f"{ind}    fout[1, x, y, {kx}] = gy",
         f"{ind}    fout[2, x, y, {kx}] = gz",
         f"{ind}else:",
-        f"{ind}    p{lane} = node_fluid({tup}, Fx, Fy, Fz, omp, omm)",
+        f"{ind}    p{lane} = node_fluid({tup}, Fx, Fy, Fz, omp, omm, wsh)",
     ])
 
 
@@ -269,7 +309,7 @@ def _psm_uncond(ind, tup, kx):
     """Lines computing p at a node known to have B > 0 (PSM run): no branch, vectorisable."""
     return "\n".join([
         f"{ind}p, gx, gy, gz = node_psm({tup}, Fx, Fy, Fz, omp, omm, B[x, y, {kx}], "
-        f"us[0, x, y, {kx}], us[1, x, y, {kx}], us[2, x, y, {kx}], superpose)",
+        f"us[0, x, y, {kx}], us[1, x, y, {kx}], us[2, x, y, {kx}], superpose, wsh)",
         f"{ind}fout[0, x, y, {kx}] = gx",
         f"{ind}fout[1, x, y, {kx}] = gy",
         f"{ind}fout[2, x, y, {kx}] = gz",
@@ -282,7 +322,7 @@ def _blocked_psm(ind, load_expr, store_expr, kexpr):
     out = []
     for u in range(UNROLL):
         for i in range(Q):
-            out.append(f"{ind}f{i}_{u} = {load_expr(i, u)} + wsh * {_wv(i)}")
+            out.append(f"{ind}f{i}_{u} = {load_expr(i, u)}")
     cond = " + ".join(f"B[x, y, {kexpr(u)}]" for u in range(UNROLL))
     out.append(f"{ind}if {cond} > 0.0:")
     for u in range(UNROLL):
@@ -291,10 +331,10 @@ def _blocked_psm(ind, load_expr, store_expr, kexpr):
     out.append(f"{ind}else:")
     for u in range(UNROLL):
         tup = "(" + ", ".join(f"f{i}_{u}" for i in range(Q)) + ",)"
-        out.append(f"{ind}    p_{u} = node_fluid({tup}, Fx, Fy, Fz, omp, omm)")
+        out.append(f"{ind}    p_{u} = node_fluid({tup}, Fx, Fy, Fz, omp, omm, wsh)")
     for i in range(Q):
         for u in range(UNROLL):
-            out.append(f"{ind}{store_expr(i, u)} = p_{u}[{i}] - wsh * {_wv(i)}")
+            out.append(f"{ind}{store_expr(i, u)} = p_{u}[{i}]")
     return "\n".join(out)
 
 
@@ -310,18 +350,22 @@ AA pattern (Bailey et al. 2009, ICPP; Wittmann et al. 2013, Comput. Math. Appl. 
 * even step: at node n read f_i = A_i[n], collide, write f*_i to A_ī[n] (purely local);
 * odd step: read f_i = A_ī[n − c_i], collide, write f*_i to A_i[n + c_i].
 After an odd step the arrays hold the streamed (pre-collision) populations in natural order.
-Halfway bounce-back on wall solid nodes (odd step only; the even step is local): if n − c_i is
-solid, f_i = A_i[n] (= f*_ī(n) of the previous step); if n + c_i is solid, f*_i goes to A_ī[n].
-Every node reads and writes the same set of memory cells, so the update is in place and
-race-free under ``prange`` over (x, y) lines. Periodic in x, y, z (walls are solid nodes).
+Halfway bounce-back on wall solid nodes through ghost cells (odd step only; the even step is
+local): for every wall link (fluid n, solid s = n − c_i) :func:`ghost_copy` sets A_ī[s] = A_i[n]
+(= f*_ī(n) of the even step) before the odd step and A_i[n] = A_ī[s] after it. The odd update then
+streams unconditionally — n reads f_i = A_ī[n − c_i] = A_ī[s] and writes f*_ī to A_ī[n − c_i] — so
+lines next to walls take the same branch-free vectorised path as bulk lines. Every node reads and
+writes the same set of memory cells, so the update is in place and race-free under ``prange``
+over (x, y) lines. Periodic in x, y, z (walls are solid nodes; their populations hold only ghost
+copies, never read as fluid).
 
 Line flags (per (x, y) line, ``flags[x*ny + y]``): 1 = a wall solid node in the line, 2 = a wall
-solid node in the line or one of its 8 neighbour lines, 4 = a PSM node (B > 0) in the line,
-8 = every node of the line is wall solid (skipped). ``runs[line, r] = (k0, k1, kind)`` split a
-PSM line without walls into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0 (kind 1) nodes,
-each a branch-free loop (``nruns = -1``: too many runs, per-node test instead). Lines without flags take the branch-free
-vectorisable path; the others the general path with per-node tests. Wall solid nodes do no work;
-nodes with B = 0 do not pay for the PSM.
+solid node in the line or one of its 8 neighbour lines (informational), 4 = a PSM node (B > 0)
+in the line, 8 = every node of the line is wall solid (skipped). ``runs[line, r] = (k0, k1,
+kind)`` split a line with flag 1 or 4 into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0
+(kind 1) nodes, wall solid nodes left out, each a branch-free loop (``nruns = -1``: too many
+runs, per-node tests instead). Lines with neither flag take the branch-free path over the whole
+line. Wall solid nodes do no work; nodes with B = 0 do not pay for the PSM.
 
 PSM seam: ``B`` (nx, ny, nz) weighting, ``us`` (3, nx, ny, nz) solid velocity, ``fout``
 (3, nx, ny, nz) receives −B Σ Ω^s_i c_i at every node with B > 0 (other entries are left as they
@@ -332,54 +376,67 @@ units.
 import numpy as np
 from numba import njit, prange
 
-from solver.lbm.equilibrium import equilibrium
+from solver.lbm._typed import consts, like
+from solver.lbm.equilibrium import equilibrium_shifted
 from solver.lbm.collision import moments, collide_trt, trt_guo_post
 from solver.lbm.forcing import guo_source
 from solver.lbm.psm_node import psm_nebb, psm_superposition, momentum_of
 
-W0 = 1.0 / 3.0
-W1 = 1.0 / 18.0
-W2 = 1.0 / 36.0
 UNROLL = %d
 
 
 @njit(cache=True)
-def node_fluid(f, Fx, Fy, Fz, omp, omm):
-    """Post-collision 19-tuple f* = f + Ω(f) + S at a pure fluid node (TRT/BGK + Guo)."""
-    rho, jx, jy, jz = moments(f)
-    inv = 1.0 / rho
-    ux = (jx + 0.5 * Fx) * inv
-    uy = (jy + 0.5 * Fy) * inv
-    uz = (jz + 0.5 * Fz) * inv
-    return trt_guo_post(f, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm)
+def node_fluid(f, Fx, Fy, Fz, omp, omm, wsh):
+    """Post-collision 19-tuple f* = f + Ω(f) + S at a pure fluid node (TRT/BGK + Guo).
+
+    f in the shifted storage f_i − wsh·w_i; the result in the same storage and float type.
+    """
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(f[0])
+    rs, jx, jy, jz = moments(f)
+    rho = rs + wsh
+    inv = one / rho
+    ux = (jx + half * Fx) * inv
+    uy = (jy + half * Fy) * inv
+    uz = (jz + half * Fz) * inv
+    return trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm)
 
 
 @njit(cache=True)
-def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose):
-    """PSM node: f* = f + (1 − B)[Ω + S] + B Ω^s; returns (f*, force on solid −B Σ Ω^s c)."""
-    rho, jx, jy, jz = moments(f)
-    inv = 1.0 / rho
-    ux = (jx + 0.5 * Fx) * inv
-    uy = (jy + 0.5 * Fy) * inv
-    uz = (jz + 0.5 * Fz) * inv
-    feq = equilibrium(rho, ux, uy, uz)
+def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
+    """PSM node: f* = f + (1 − B)[Ω + S] + B Ω^s; returns the flat 22-tuple (f*_0..f*_18, force on
+    the solid −B Σ Ω^s c) (flat: a tuple-valued variable in a parfor body defeats noalias).
+
+    f in the shifted storage f_i − wsh·w_i; B and u_s (float64 fields) are cast to its type.
+    """
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(f[0])
+    b = like(f[0], b)
+    usx = like(f[0], usx)
+    usy = like(f[0], usy)
+    usz = like(f[0], usz)
+    rs, jx, jy, jz = moments(f)
+    rho = rs + wsh
+    inv = one / rho
+    ux = (jx + half * Fx) * inv
+    uy = (jy + half * Fy) * inv
+    uz = (jz + half * Fz) * inv
+    feq = equilibrium_shifted(rs, rho, ux, uy, uz)
     o = collide_trt(f, feq, omp, omm)
     s = guo_source(ux, uy, uz, Fx, Fy, Fz, omp, omm)
-    feqs = equilibrium(rho, usx, usy, usz)
+    feqs = equilibrium_shifted(rs, rho, usx, usy, usz)
     if superpose:
         q = psm_superposition(f, feq, feqs, omp)
     else:
         q = psm_nebb(f, feq, feqs)
-    a = 1.0 - b
+    a = one - b
     mx, my, mz = momentum_of(q)
-    post = ''' + _tuple([f"f[{i}] + a * (o[{i}] + s[{i}]) + b * q[{i}]" for i in range(Q)]) + '''
-    return post, -b * mx, -b * my, -b * mz
+    return ''' + _tuple([f"f[{i}] + a * (o[{i}] + s[{i}]) + b * q[{i}]" for i in range(Q)]
+                        + ["-b * mx", "-b * my", "-b * mz"]) + '''
 ''')
     # ---------------- even step
     views_own = "\n".join(f"        a{i} = A{i}[x, y]" for i in range(Q))
-    load_own = "\n".join(f"            f{i} = a{i}[k] + wsh * {_wv(i)}" for i in range(Q))
+    load_own = "\n".join(f"            f{i} = a{i}[k]" for i in range(Q))
     ftuple = _tuple(FS)
-    store_swap = "\n".join(f"            a{OPP[i]}[k] = p[{i}] - wsh * {_wv(i)}" for i in range(Q))
+    store_swap = "\n".join(f"            a{OPP[i]}[k] = p[{i}]" for i in range(Q))
     add('''
 
 @njit(cache=True, parallel=True)
@@ -399,16 +456,16 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
 ''' + _blocked("                ", lambda i, u: f"a{i}[kb + {u}]", lambda i, u: f"a{OPP[i]}[kb + {u}]") + '''
             for k in range(nb, nz):
 ''' + load_own.replace("            f", "                f") + '''
-                p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm)
+                p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, wsh)
 ''' + store_swap.replace("            a", "                a") + '''
-        elif (fl & 1) == 0 and nruns[line] >= 0:
+        elif nruns[line] >= 0:
             for r in range(nruns[line]):
                 k0 = runs[line, r, 0]
                 k1 = runs[line, r, 1]
                 if runs[line, r, 2] == 0:
                     for k in range(k0, k1):
 ''' + load_own.replace("            f", "                        f") + '''
-                        p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm)
+                        p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, wsh)
 ''' + store_swap.replace("            a", "                        a") + '''
                 else:
                     for k in range(k0, k1):
@@ -432,12 +489,12 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
                 if b > 0.0:
                     p, gx, gy, gz = node_psm(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, b,
                                              us[0, x, y, k], us[1, x, y, k], us[2, x, y, k],
-                                             superpose)
+                                             superpose, wsh)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm)
+                    p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, wsh)
 ''' + store_swap.replace("            a", "                a") + '''
 ''')
     # ---------------- odd step
@@ -455,49 +512,39 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
         return {0: "k", 1: kp, -1: km}[c]
 
     def fast_body(ind, km, kp):
-        lo = "\n".join(f"{ind}f{i} = s{i}[{kidx(-C[i][2], km, kp)}] + wsh * {_wv(i)}" for i in range(Q))
-        st = "\n".join(f"{ind}d{i}[{kidx(C[i][2], km, kp)}] = p[{i}] - wsh * {_wv(i)}" for i in range(Q))
-        return lo + f"\n{ind}p = node_fluid({ftuple}, Fx, Fy, Fz, omp, omm)\n" + st
+        lo = "\n".join(f"{ind}f{i} = s{i}[{kidx(-C[i][2], km, kp)}]" for i in range(Q))
+        st = "\n".join(f"{ind}d{i}[{kidx(C[i][2], km, kp)}] = p[{i}]" for i in range(Q))
+        return lo + f"\n{ind}p = node_fluid({ftuple}, Fx, Fy, Fz, omp, omm, wsh)\n" + st
 
     def fast_body_psm(ind, km, kp):
-        lo = "\n".join(f"{ind}f{i} = s{i}[{kidx(-C[i][2], km, kp)}] + wsh * {_wv(i)}" for i in range(Q))
-        st = "\n".join(f"{ind}d{i}[{kidx(C[i][2], km, kp)}] = p[{i}] - wsh * {_wv(i)}" for i in range(Q))
+        lo = "\n".join(f"{ind}f{i} = s{i}[{kidx(-C[i][2], km, kp)}]" for i in range(Q))
+        st = "\n".join(f"{ind}d{i}[{kidx(C[i][2], km, kp)}] = p[{i}]" for i in range(Q))
         return lo + "\n" + _psm_call(ind, ftuple, "k") + "\n" + st
 
     def fast_body_uncond(ind, km, kp):
-        lo = "\n".join(f"{ind}f{i} = s{i}[{kidx(-C[i][2], km, kp)}] + wsh * {_wv(i)}" for i in range(Q))
-        st = "\n".join(f"{ind}d{i}[{kidx(C[i][2], km, kp)}] = p[{i}] - wsh * {_wv(i)}" for i in range(Q))
+        lo = "\n".join(f"{ind}f{i} = s{i}[{kidx(-C[i][2], km, kp)}]" for i in range(Q))
+        st = "\n".join(f"{ind}d{i}[{kidx(C[i][2], km, kp)}] = p[{i}]" for i in range(Q))
         return lo + "\n" + _psm_uncond(ind, ftuple, "k") + "\n" + st
 
     def gen_body(ind):
+        """Per-node odd update (solid and B tested per node); streaming is unconditional: the
+        wall links read and write ghost cells in the solid nodes (see module docstring)."""
         out = []
         for i in range(Q):
             sx, sy, sz = (xyname(-C[i][0], 0), xyname(-C[i][1], 1), kidx(-C[i][2], "km", "kp"))
-            if i == 0:
-                out.append(f"{ind}f0 = A0[x, y, k] + wsh * W0")
-                continue
-            out.append(f"{ind}if solid[{sx}, {sy}, {sz}]:")
-            out.append(f"{ind}    f{i} = A{i}[x, y, k] + wsh * {_wv(i)}")
-            out.append(f"{ind}else:")
-            out.append(f"{ind}    f{i} = A{OPP[i]}[{sx}, {sy}, {sz}] + wsh * {_wv(i)}")
+            out.append(f"{ind}f{i} = A{OPP[i]}[{sx}, {sy}, {sz}]")
         out.append(f"{ind}b = B[x, y, k]")
         out.append(f"{ind}if b > 0.0:")
         out.append(f"{ind}    p, gx, gy, gz = node_psm({ftuple}, Fx, Fy, Fz, omp, omm, b, "
-                   f"us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)")
+                   f"us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)")
         out.append(f"{ind}    fout[0, x, y, k] = gx")
         out.append(f"{ind}    fout[1, x, y, k] = gy")
         out.append(f"{ind}    fout[2, x, y, k] = gz")
         out.append(f"{ind}else:")
-        out.append(f"{ind}    p = node_fluid({ftuple}, Fx, Fy, Fz, omp, omm)")
+        out.append(f"{ind}    p = node_fluid({ftuple}, Fx, Fy, Fz, omp, omm, wsh)")
         for i in range(Q):
             dx, dy, dz = (xyname(C[i][0], 0), xyname(C[i][1], 1), kidx(C[i][2], "km", "kp"))
-            if i == 0:
-                out.append(f"{ind}A0[x, y, k] = p[0] - wsh * W0")
-                continue
-            out.append(f"{ind}if solid[{dx}, {dy}, {dz}]:")
-            out.append(f"{ind}    A{OPP[i]}[x, y, k] = p[{i}] - wsh * {_wv(i)}")
-            out.append(f"{ind}else:")
-            out.append(f"{ind}    A{i}[{dx}, {dy}, {dz}] = p[{i}] - wsh * {_wv(i)}")
+            out.append(f"{ind}A{i}[{dx}, {dy}, {dz}] = p[{i}]")
         return "\n".join(out)
 
     add('''
@@ -516,7 +563,7 @@ def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs,
         xp = x + 1 if x < nx - 1 else 0
         ym = y - 1 if y > 0 else ny - 1
         yp = y + 1 if y < ny - 1 else 0
-        if (fl & 6) == 0:
+        if (fl & 5) == 0:
 ''' + src_views.replace("        s", "            s") + "\n" + dst_views.replace("        d", "            d") + '''
             # k = 0 (periodic wrap peeled)
             k = 0
@@ -528,10 +575,11 @@ def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs,
 ''' + fast_body("                ", "k - 1", "k + 1") + '''
             k = nz - 1
 ''' + fast_body("            ", "k - 1", "0") + '''
-        elif (fl & 2) == 0 and nruns[line] >= 0:
+        elif nruns[line] >= 0:
 ''' + src_views.replace("        s", "            s") + "\n" + dst_views.replace("        d", "            d") + '''
             k = 0
-''' + fast_body_psm("            ", "nz - 1", "1") + '''
+            if solid[x, y, 0] == 0:
+''' + fast_body_psm("                ", "nz - 1", "1") + '''
             for r in range(nruns[line]):
                 k0 = max(runs[line, r, 0], 1)
                 k1 = min(runs[line, r, 1], nz - 1)
@@ -542,8 +590,9 @@ def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs,
                     for k in range(k0, k1):
 ''' + fast_body_uncond("                        ", "k - 1", "k + 1") + '''
             k = nz - 1
-''' + fast_body_psm("            ", "k - 1", "0") + '''
-        elif (fl & 2) == 0:
+            if solid[x, y, nz - 1] == 0:
+''' + fast_body_psm("                ", "k - 1", "0") + '''
+        elif (fl & 1) == 0:
 ''' + src_views.replace("        s", "            s") + "\n" + dst_views.replace("        d", "            d") + '''
             k = 0
 ''' + fast_body_psm("            ", "nz - 1", "1") + '''
@@ -562,7 +611,37 @@ def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs,
                 kp = k + 1 if k < nz - 1 else 0
 ''' + gen_body("                ") + '''
 ''')
-    return _inline_views("".join(L).replace("UNROLL = %d", f"UNROLL = {UNROLL}"))
+    add('''
+
+@njit(cache=True, parallel=True)
+def ghost_copy(buf, dst, src):
+    """buf[dst[j]] = buf[src[j]] for every wall link j (flat indices into the population buffer);
+    dst and src are disjoint sets, so the copies are independent."""
+    for j in prange(dst.shape[0]):
+        buf[dst[j]] = buf[src[j]]
+''')
+    return _scalarise_tuples(_inline_views("".join(L).replace("UNROLL = %d", f"UNROLL = {UNROLL}")))
+
+
+def _scalarise_tuples(src):
+    """Unpack the node functions' results into 19 (22) float variables, never a tuple variable.
+
+    Numba's parfor alias analysis treats any tuple-valued variable that is copied (the SSA merge
+    of ``p`` assigned in two branches, or ``p, gx, gy, gz = ...``) as a potential array alias; one
+    alias anywhere in the prange body drops the ``noalias`` flag of the whole gufunc, and LLVM then
+    needs 19 x 19 runtime pointer checks and gives up vectorising ("too many memory checks").
+    Floats are immutable to that analysis, so unpacking straight into floats keeps noalias.
+    """
+    import re
+    qs = lambda lane: ", ".join(f"q{i}{lane}" for i in range(Q))
+    src = re.sub(r"^(\s*)p(_\d+)? = node_fluid\(",
+                 lambda m: f"{m.group(1)}{qs(m.group(2) or '')} = node_fluid(", src, flags=re.M)
+    src = re.sub(r"^(\s*)p(_\d+)?, gx, gy, gz = node_psm\(",
+                 lambda m: f"{m.group(1)}{qs(m.group(2) or '')}, gx, gy, gz = node_psm(", src,
+                 flags=re.M)
+    src = re.sub(r"\bp(_\d+)?\[(\d+)\]", lambda m: f"q{m.group(2)}{m.group(1) or ''}", src)
+    assert not re.search(r"\bp(_\d+)?\b", src.split("def aa_even")[1]), "tuple variable left"
+    return src
 
 
 def _inline_views(src):
@@ -602,9 +681,11 @@ def main():
     for name, text in files.items():
         # FMA contraction and reassociation (Numba's default forbids contracting a*b + c)
         fm = "{" + ", ".join(repr(x) for x in sorted(FASTMATH)) + "}"
-        text = text.replace("@njit(cache=True)", f"@njit(cache=True, fastmath={fm})")
+        # error_model='numpy': 1/ρ gives inf instead of raising ZeroDivisionError; the raise is an
+        # early loop exit that stops LLVM vectorising the z loop (measured: all-scalar code without)
+        text = text.replace("@njit(cache=True)", f"@njit(cache=True, error_model='numpy', fastmath={fm})")
         text = text.replace("@njit(cache=True, parallel=True)",
-                            f"@njit(cache=True, parallel=True, fastmath={fm})")
+                            f"@njit(cache=True, parallel=True, error_model='numpy', fastmath={fm})")
         with open(os.path.join(HERE, name), "w") as fh:
             fh.write(text)
 

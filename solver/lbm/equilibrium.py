@@ -2,54 +2,102 @@
 """D3Q19 second-order equilibrium.
 
 f^eq_i(ρ, u) = w_i ρ [1 + 3 c_i·u + (9/2)(c_i·u)² − (3/2) u²]  (Krüger et al. 2017, eq. 3.54 with
-c_s² = 1/3). Lattice units: ρ in mass per δx³, u in δx/δt.
+c_s² = 1/3). Lattice units: ρ in mass per δx³, u in δx/δt. Computed in the float type of ρ.
 """
 from numba import njit
 
-W0 = 1.0 / 3.0
-W1 = 1.0 / 18.0
-W2 = 1.0 / 36.0
+from solver.lbm._typed import consts
 
 
-@njit(cache=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def equilibrium(rho, ux, uy, uz):
     """19-tuple f^eq_i(ρ, u) of the D3Q19 second-order equilibrium (lattice units)."""
-    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)
-    e0 = W0 * rho * (1.0 - u2)
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(rho)
+    u2 = c15 * (ux * ux + uy * uy + uz * uz)
+    e0 = W0 * rho * (one - u2)
     cu = ux
-    e1 = W1 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e1 = W1 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -ux
-    e2 = W1 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e2 = W1 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = uy
-    e3 = W1 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e3 = W1 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -uy
-    e4 = W1 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e4 = W1 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = uz
-    e5 = W1 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e5 = W1 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -uz
-    e6 = W1 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e6 = W1 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = ux+uy
-    e7 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e7 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -ux-uy
-    e8 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e8 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = ux-uy
-    e9 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e9 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -ux+uy
-    e10 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e10 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = ux+uz
-    e11 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e11 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -ux-uz
-    e12 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e12 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = ux-uz
-    e13 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e13 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -ux+uz
-    e14 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e14 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = uy+uz
-    e15 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e15 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -uy-uz
-    e16 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e16 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = uy-uz
-    e17 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e17 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
     cu = -uy+uz
-    e18 = W2 * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
+    e18 = W2 * rho * (one + c3 * cu + c45 * cu * cu - u2)
+    return (e0, e1, e2, e3, e4, e5, e6, e7, e8, e9, e10, e11, e12, e13, e14, e15, e16, e17, e18,)
+
+
+@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+def equilibrium_shifted(rs, rho, ux, uy, uz):
+    """19-tuple f^eq_i(ρ, u) − s w_i in the shifted storage (f_i − s w_i), rs = ρ − s.
+
+    = w_i [rs + ρ (3 c_i·u + (9/2)(c_i·u)² − (3/2) u²)]: the same equation 3.54 without forming
+    ρ − s in floating point (float32 storage, s = 1, keeps the small deviations exact).
+    """
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(rho)
+    u2 = c15 * (ux * ux + uy * uy + uz * uz)
+    e0 = W0 * (rs - rho * u2)
+    cu = ux
+    e1 = W1 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -ux
+    e2 = W1 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = uy
+    e3 = W1 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -uy
+    e4 = W1 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = uz
+    e5 = W1 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -uz
+    e6 = W1 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = ux+uy
+    e7 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -ux-uy
+    e8 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = ux-uy
+    e9 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -ux+uy
+    e10 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = ux+uz
+    e11 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -ux-uz
+    e12 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = ux-uz
+    e13 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -ux+uz
+    e14 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = uy+uz
+    e15 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -uy-uz
+    e16 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = uy-uz
+    e17 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
+    cu = -uy+uz
+    e18 = W2 * (rs + rho * (c3 * cu + c45 * cu * cu - u2))
     return (e0, e1, e2, e3, e4, e5, e6, e7, e8, e9, e10, e11, e12, e13, e14, e15, e16, e17, e18,)

@@ -68,39 +68,68 @@ def _alloc_populations(shape, dtype):
     while (stride * item) % 4096 != 192:
         stride += 1
     buf = np.empty(stride * Q + 64, dtype=dtype)
-    return buf, tuple(buf[i * stride:i * stride + n].reshape(shape) for i in range(Q))
+    return buf, stride, tuple(buf[i * stride:i * stride + n].reshape(shape) for i in range(Q))
+
+
+def wall_links(solid, stride):
+    """Ghost-cell links of halfway bounce-back: (solid cells, fluid cells) as flat buffer indices.
+
+    For every fluid node n and direction i with s = n − c_i a wall solid node (periodic wrap):
+    solid cell = population ī at s, fluid cell = population i at n (population p of node m sits
+    at ``p * stride + m``, m the C-order flat node index). See :mod:`solver.lbm.kernels`.
+    """
+    shape = solid.shape
+    fluid = solid == 0
+    idx = np.arange(int(np.prod(shape)), dtype=np.int64).reshape(shape)
+    gs, gf = [], []
+    for i in range(1, Q):
+        c = tuple(int(v) for v in C[i])
+        src_solid = np.roll(solid, shift=c, axis=(0, 1, 2)) != 0   # solid[n − c_i] at n
+        sel = fluid & src_solid
+        n = idx[sel]
+        s = np.roll(idx, shift=c, axis=(0, 1, 2))[sel]            # flat index of n − c_i
+        gs.append(int(OPP[i]) * stride + s)
+        gf.append(i * stride + n)
+    if not gs:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return np.concatenate(gs), np.concatenate(gf)
 
 
 MAX_RUNS = 64
 
 
 @njit(cache=True, parallel=True)
-def _line_runs(B, flags, runs, nruns):
-    """Split each PSM line (flag 4) into runs of B == 0 / B > 0 nodes (see kernels docstring)."""
+def _line_runs(solid, B, flags, runs, nruns):
+    """Split each line with wall solid or PSM nodes (flag 1 or 4, not 8) into runs of B == 0 /
+    B > 0 fluid nodes, wall solid nodes left out (see kernels docstring)."""
     nx, ny, nz = B.shape
     maxr = runs.shape[1]
     for line in prange(nx * ny):
         x = line // ny
         y = line - x * ny
-        if (flags[line] & 4) == 0:
+        fl = flags[line]
+        if (fl & 5) == 0 or (fl & 8) != 0:
             nruns[line] = -1
             continue
         r = 0
-        k0 = 0
-        kind = 1 if B[x, y, 0] > 0.0 else 0
         ok = True
-        for k in range(1, nz + 1):
-            kk = 1 if (k < nz and B[x, y, k] > 0.0) else 0
-            if k == nz or kk != kind:
-                if r >= maxr:
-                    ok = False
-                    break
-                runs[line, r, 0] = k0
-                runs[line, r, 1] = k
-                runs[line, r, 2] = kind
-                r += 1
-                k0 = k
-                kind = kk
+        k = 0
+        while k < nz:
+            if solid[x, y, k]:
+                k += 1
+                continue
+            kind = 1 if B[x, y, k] > 0.0 else 0
+            k0 = k
+            k += 1
+            while k < nz and solid[x, y, k] == 0 and (1 if B[x, y, k] > 0.0 else 0) == kind:
+                k += 1
+            if r >= maxr:
+                ok = False
+                break
+            runs[line, r, 0] = k0
+            runs[line, r, 1] = k
+            runs[line, r, 2] = kind
+            r += 1
         nruns[line] = r if ok else -1
 
 
@@ -255,7 +284,7 @@ class Fluid:
         self.dtype = dtype
         self.wsh = 1.0 if dtype == np.float32 else 0.0
         self.superposition = bool(superposition)
-        self._buf, self.f = _alloc_populations(shape, dtype)
+        self._buf, self._stride, self.f = _alloc_populations(shape, dtype)
         self.solid = np.zeros(shape, np.uint8) if solid is None else np.ascontiguousarray(solid, np.uint8)
         if self.solid.shape != shape:
             raise ParameterError("solid", f"mask shape {self.solid.shape} != lattice {shape}")
@@ -269,9 +298,10 @@ class Fluid:
             self.us = np.zeros((3, 1, 1, 1))
             self.force = np.zeros((3, 1, 1, 1))
         self.flags = np.zeros(shape[0] * shape[1], dtype=np.int64)
-        self.runs = np.zeros((shape[0] * shape[1], MAX_RUNS if self.psm else 1, 3), dtype=np.int64)
+        self.runs = np.zeros((shape[0] * shape[1], MAX_RUNS, 3), dtype=np.int64)
         self.nruns = np.full(shape[0] * shape[1], -1, dtype=np.int64)
         self._flags_dirty = True
+        self._ghost_solid, self._ghost_fluid = wall_links(self.solid, self._stride)
         self.parity = 0
         self.time = 0
         self._warm = [False, False]
@@ -310,6 +340,7 @@ class Fluid:
     def update_flags(self):
         """Recompute the per-line flags from ``solid`` and ``B`` (a full scan)."""
         _line_flags(self.solid, self.B, self.flags)
+        _line_runs(self.solid, self.B, self.flags, self.runs, self.nruns)
         self._flags_dirty = False
 
     # ----------------------------------------------------------------- time step
@@ -320,18 +351,25 @@ class Fluid:
         if self.psm:
             # run lists of the PSM lines from the current B and flags (the coupling may set B and
             # the PSM flag bit itself); scans only flagged lines, ≈ 8 bytes per node there
-            _line_runs(self.B, self.flags, self.runs, self.nruns)
-        Fx, Fy, Fz = (float(v) for v in self.body_force)
+            _line_runs(self.solid, self.B, self.flags, self.runs, self.nruns)
+        # scalars in the population type: a float64 scalar would promote a float32 kernel
+        T = self.dtype.type
+        Fx, Fy, Fz = (T(v) for v in self.body_force)
         args = (*self.f, self.solid, self.flags, self.runs, self.nruns, self.B, self.us, self.force,
-                self.omega_plus, self.omega_minus, Fx, Fy, Fz, self.wsh, self.superposition)
+                T(self.omega_plus), T(self.omega_minus), Fx, Fy, Fz, T(self.wsh), self.superposition)
+        links = self._ghost_solid.shape[0] > 0
         for _ in range(int(n)):
             kern = kernels.aa_even if self.parity == 0 else kernels.aa_odd
+            if self.parity == 1 and links:   # wall links: halfway bounce-back via ghost cells
+                kernels.ghost_copy(self._buf, self._ghost_solid, self._ghost_fluid)
             if not self._warm[self.parity]:
                 with vectorising_compile():
                     kern(*args)
                 self._warm[self.parity] = True
             else:
                 kern(*args)
+            if self.parity == 1 and links:
+                kernels.ghost_copy(self._buf, self._ghost_fluid, self._ghost_solid)
             self.parity ^= 1
             self.time += 1
 

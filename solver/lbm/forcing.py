@@ -3,74 +3,74 @@
 
 Source S_i = w_i [(1 − ω⁺/2)(9(c_i·u)(c_i·F) − 3 u·F) + (1 − ω⁻/2) 3 c_i·F], the TRT split of
 Guo's (1 − ω/2) w_i [3(c_i − u) + 9(c_i·u)c_i]·F (Seta 2013, Phys. Rev. E 87, 063304); with
-u = (Σ f_i c_i + F/2)/ρ. F is force per δx³ (lattice units, mass δx/δt² per δx³).
+u = (Σ f_i c_i + F/2)/ρ. F is force per δx³ (lattice units, mass δx/δt² per δx³). Computed in
+the float type of u.
 """
 from numba import njit
 
-W0 = 1.0 / 3.0
-W1 = 1.0 / 18.0
-W2 = 1.0 / 36.0
+from solver.lbm._typed import consts
 
 
-@njit(cache=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def guo_source(ux, uy, uz, Fx, Fy, Fz, omp, omm):
     """19-tuple of the Guo forcing source S_i (lattice units), TRT-split (BGK when omm == omp)."""
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(ux)
     uf = ux * Fx + uy * Fy + uz * Fz
-    ap = 1.0 - 0.5 * omp
-    am = 1.0 - 0.5 * omm
-    s0 = -3.0 * W0 * ap * uf
+    ap = one - half * omp
+    am = one - half * omm
+    s0 = -c3 * W0 * ap * uf
     cu = ux
     cf = Fx
-    s1 = W1 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s1 = W1 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -ux
     cf = -Fx
-    s2 = W1 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s2 = W1 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = uy
     cf = Fy
-    s3 = W1 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s3 = W1 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -uy
     cf = -Fy
-    s4 = W1 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s4 = W1 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = uz
     cf = Fz
-    s5 = W1 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s5 = W1 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -uz
     cf = -Fz
-    s6 = W1 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s6 = W1 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = ux+uy
     cf = Fx+Fy
-    s7 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s7 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -ux-uy
     cf = -Fx-Fy
-    s8 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s8 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = ux-uy
     cf = Fx-Fy
-    s9 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s9 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -ux+uy
     cf = -Fx+Fy
-    s10 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s10 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = ux+uz
     cf = Fx+Fz
-    s11 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s11 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -ux-uz
     cf = -Fx-Fz
-    s12 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s12 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = ux-uz
     cf = Fx-Fz
-    s13 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s13 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -ux+uz
     cf = -Fx+Fz
-    s14 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s14 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = uy+uz
     cf = Fy+Fz
-    s15 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s15 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -uy-uz
     cf = -Fy-Fz
-    s16 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s16 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = uy-uz
     cf = Fy-Fz
-    s17 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s17 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     cu = -uy+uz
     cf = -Fy+Fz
-    s18 = W2 * (ap * (9.0 * cu * cf - 3.0 * uf) + am * 3.0 * cf)
+    s18 = W2 * (ap * (c9 * cu * cf - c3 * uf) + am * c3 * cf)
     return (s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18,)

@@ -8,18 +8,22 @@ AA pattern (Bailey et al. 2009, ICPP; Wittmann et al. 2013, Comput. Math. Appl. 
 * even step: at node n read f_i = A_i[n], collide, write f*_i to A_ī[n] (purely local);
 * odd step: read f_i = A_ī[n − c_i], collide, write f*_i to A_i[n + c_i].
 After an odd step the arrays hold the streamed (pre-collision) populations in natural order.
-Halfway bounce-back on wall solid nodes (odd step only; the even step is local): if n − c_i is
-solid, f_i = A_i[n] (= f*_ī(n) of the previous step); if n + c_i is solid, f*_i goes to A_ī[n].
-Every node reads and writes the same set of memory cells, so the update is in place and
-race-free under ``prange`` over (x, y) lines. Periodic in x, y, z (walls are solid nodes).
+Halfway bounce-back on wall solid nodes through ghost cells (odd step only; the even step is
+local): for every wall link (fluid n, solid s = n − c_i) :func:`ghost_copy` sets A_ī[s] = A_i[n]
+(= f*_ī(n) of the even step) before the odd step and A_i[n] = A_ī[s] after it. The odd update then
+streams unconditionally — n reads f_i = A_ī[n − c_i] = A_ī[s] and writes f*_ī to A_ī[n − c_i] — so
+lines next to walls take the same branch-free vectorised path as bulk lines. Every node reads and
+writes the same set of memory cells, so the update is in place and race-free under ``prange``
+over (x, y) lines. Periodic in x, y, z (walls are solid nodes; their populations hold only ghost
+copies, never read as fluid).
 
 Line flags (per (x, y) line, ``flags[x*ny + y]``): 1 = a wall solid node in the line, 2 = a wall
-solid node in the line or one of its 8 neighbour lines, 4 = a PSM node (B > 0) in the line,
-8 = every node of the line is wall solid (skipped). ``runs[line, r] = (k0, k1, kind)`` split a
-PSM line without walls into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0 (kind 1) nodes,
-each a branch-free loop (``nruns = -1``: too many runs, per-node test instead). Lines without flags take the branch-free
-vectorisable path; the others the general path with per-node tests. Wall solid nodes do no work;
-nodes with B = 0 do not pay for the PSM.
+solid node in the line or one of its 8 neighbour lines (informational), 4 = a PSM node (B > 0)
+in the line, 8 = every node of the line is wall solid (skipped). ``runs[line, r] = (k0, k1,
+kind)`` split a line with flag 1 or 4 into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0
+(kind 1) nodes, wall solid nodes left out, each a branch-free loop (``nruns = -1``: too many
+runs, per-node tests instead). Lines with neither flag take the branch-free path over the whole
+line. Wall solid nodes do no work; nodes with B = 0 do not pay for the PSM.
 
 PSM seam: ``B`` (nx, ny, nz) weighting, ``us`` (3, nx, ny, nz) solid velocity, ``fout``
 (3, nx, ny, nz) receives −B Σ Ω^s_i c_i at every node with B > 0 (other entries are left as they
@@ -30,51 +34,63 @@ units.
 import numpy as np
 from numba import njit, prange
 
-from solver.lbm.equilibrium import equilibrium
+from solver.lbm._typed import consts, like
+from solver.lbm.equilibrium import equilibrium_shifted
 from solver.lbm.collision import moments, collide_trt, trt_guo_post
 from solver.lbm.forcing import guo_source
 from solver.lbm.psm_node import psm_nebb, psm_superposition, momentum_of
 
-W0 = 1.0 / 3.0
-W1 = 1.0 / 18.0
-W2 = 1.0 / 36.0
 UNROLL = 1
 
 
-@njit(cache=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def node_fluid(f, Fx, Fy, Fz, omp, omm):
-    """Post-collision 19-tuple f* = f + Ω(f) + S at a pure fluid node (TRT/BGK + Guo)."""
-    rho, jx, jy, jz = moments(f)
-    inv = 1.0 / rho
-    ux = (jx + 0.5 * Fx) * inv
-    uy = (jy + 0.5 * Fy) * inv
-    uz = (jz + 0.5 * Fz) * inv
-    return trt_guo_post(f, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm)
+@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+def node_fluid(f, Fx, Fy, Fz, omp, omm, wsh):
+    """Post-collision 19-tuple f* = f + Ω(f) + S at a pure fluid node (TRT/BGK + Guo).
+
+    f in the shifted storage f_i − wsh·w_i; the result in the same storage and float type.
+    """
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(f[0])
+    rs, jx, jy, jz = moments(f)
+    rho = rs + wsh
+    inv = one / rho
+    ux = (jx + half * Fx) * inv
+    uy = (jy + half * Fy) * inv
+    uz = (jz + half * Fz) * inv
+    return trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm)
 
 
-@njit(cache=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose):
-    """PSM node: f* = f + (1 − B)[Ω + S] + B Ω^s; returns (f*, force on solid −B Σ Ω^s c)."""
-    rho, jx, jy, jz = moments(f)
-    inv = 1.0 / rho
-    ux = (jx + 0.5 * Fx) * inv
-    uy = (jy + 0.5 * Fy) * inv
-    uz = (jz + 0.5 * Fz) * inv
-    feq = equilibrium(rho, ux, uy, uz)
+@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
+    """PSM node: f* = f + (1 − B)[Ω + S] + B Ω^s; returns the flat 22-tuple (f*_0..f*_18, force on
+    the solid −B Σ Ω^s c) (flat: a tuple-valued variable in a parfor body defeats noalias).
+
+    f in the shifted storage f_i − wsh·w_i; B and u_s (float64 fields) are cast to its type.
+    """
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(f[0])
+    b = like(f[0], b)
+    usx = like(f[0], usx)
+    usy = like(f[0], usy)
+    usz = like(f[0], usz)
+    rs, jx, jy, jz = moments(f)
+    rho = rs + wsh
+    inv = one / rho
+    ux = (jx + half * Fx) * inv
+    uy = (jy + half * Fy) * inv
+    uz = (jz + half * Fz) * inv
+    feq = equilibrium_shifted(rs, rho, ux, uy, uz)
     o = collide_trt(f, feq, omp, omm)
     s = guo_source(ux, uy, uz, Fx, Fy, Fz, omp, omm)
-    feqs = equilibrium(rho, usx, usy, usz)
+    feqs = equilibrium_shifted(rs, rho, usx, usy, usz)
     if superpose:
         q = psm_superposition(f, feq, feqs, omp)
     else:
         q = psm_nebb(f, feq, feqs)
-    a = 1.0 - b
+    a = one - b
     mx, my, mz = momentum_of(q)
-    post = (f[0] + a * (o[0] + s[0]) + b * q[0], f[1] + a * (o[1] + s[1]) + b * q[1], f[2] + a * (o[2] + s[2]) + b * q[2], f[3] + a * (o[3] + s[3]) + b * q[3], f[4] + a * (o[4] + s[4]) + b * q[4], f[5] + a * (o[5] + s[5]) + b * q[5], f[6] + a * (o[6] + s[6]) + b * q[6], f[7] + a * (o[7] + s[7]) + b * q[7], f[8] + a * (o[8] + s[8]) + b * q[8], f[9] + a * (o[9] + s[9]) + b * q[9], f[10] + a * (o[10] + s[10]) + b * q[10], f[11] + a * (o[11] + s[11]) + b * q[11], f[12] + a * (o[12] + s[12]) + b * q[12], f[13] + a * (o[13] + s[13]) + b * q[13], f[14] + a * (o[14] + s[14]) + b * q[14], f[15] + a * (o[15] + s[15]) + b * q[15], f[16] + a * (o[16] + s[16]) + b * q[16], f[17] + a * (o[17] + s[17]) + b * q[17], f[18] + a * (o[18] + s[18]) + b * q[18],)
-    return post, -b * mx, -b * my, -b * mz
+    return (f[0] + a * (o[0] + s[0]) + b * q[0], f[1] + a * (o[1] + s[1]) + b * q[1], f[2] + a * (o[2] + s[2]) + b * q[2], f[3] + a * (o[3] + s[3]) + b * q[3], f[4] + a * (o[4] + s[4]) + b * q[4], f[5] + a * (o[5] + s[5]) + b * q[5], f[6] + a * (o[6] + s[6]) + b * q[6], f[7] + a * (o[7] + s[7]) + b * q[7], f[8] + a * (o[8] + s[8]) + b * q[8], f[9] + a * (o[9] + s[9]) + b * q[9], f[10] + a * (o[10] + s[10]) + b * q[10], f[11] + a * (o[11] + s[11]) + b * q[11], f[12] + a * (o[12] + s[12]) + b * q[12], f[13] + a * (o[13] + s[13]) + b * q[13], f[14] + a * (o[14] + s[14]) + b * q[14], f[15] + a * (o[15] + s[15]) + b * q[15], f[16] + a * (o[16] + s[16]) + b * q[16], f[17] + a * (o[17] + s[17]) + b * q[17], f[18] + a * (o[18] + s[18]) + b * q[18], -b * mx, -b * my, -b * mz,)
 
 
-@njit(cache=True, parallel=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+@njit(cache=True, parallel=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose):
     """Even AA step (local collide, write swapped slots) over the whole lattice, in place."""
     nx, ny, nz = solid.shape
@@ -87,328 +103,328 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
         if (fl & 5) == 0:
             nb = nz - nz % UNROLL
             for kb in range(0, nb, UNROLL):
-                f0_0 = A0[x, y, kb + 0] + wsh * W0
-                f1_0 = A1[x, y, kb + 0] + wsh * W1
-                f2_0 = A2[x, y, kb + 0] + wsh * W1
-                f3_0 = A3[x, y, kb + 0] + wsh * W1
-                f4_0 = A4[x, y, kb + 0] + wsh * W1
-                f5_0 = A5[x, y, kb + 0] + wsh * W1
-                f6_0 = A6[x, y, kb + 0] + wsh * W1
-                f7_0 = A7[x, y, kb + 0] + wsh * W2
-                f8_0 = A8[x, y, kb + 0] + wsh * W2
-                f9_0 = A9[x, y, kb + 0] + wsh * W2
-                f10_0 = A10[x, y, kb + 0] + wsh * W2
-                f11_0 = A11[x, y, kb + 0] + wsh * W2
-                f12_0 = A12[x, y, kb + 0] + wsh * W2
-                f13_0 = A13[x, y, kb + 0] + wsh * W2
-                f14_0 = A14[x, y, kb + 0] + wsh * W2
-                f15_0 = A15[x, y, kb + 0] + wsh * W2
-                f16_0 = A16[x, y, kb + 0] + wsh * W2
-                f17_0 = A17[x, y, kb + 0] + wsh * W2
-                f18_0 = A18[x, y, kb + 0] + wsh * W2
-                p_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, kb + 0] = p_0[0] - wsh * W0
-                A2[x, y, kb + 0] = p_0[1] - wsh * W1
-                A1[x, y, kb + 0] = p_0[2] - wsh * W1
-                A4[x, y, kb + 0] = p_0[3] - wsh * W1
-                A3[x, y, kb + 0] = p_0[4] - wsh * W1
-                A6[x, y, kb + 0] = p_0[5] - wsh * W1
-                A5[x, y, kb + 0] = p_0[6] - wsh * W1
-                A8[x, y, kb + 0] = p_0[7] - wsh * W2
-                A7[x, y, kb + 0] = p_0[8] - wsh * W2
-                A10[x, y, kb + 0] = p_0[9] - wsh * W2
-                A9[x, y, kb + 0] = p_0[10] - wsh * W2
-                A12[x, y, kb + 0] = p_0[11] - wsh * W2
-                A11[x, y, kb + 0] = p_0[12] - wsh * W2
-                A14[x, y, kb + 0] = p_0[13] - wsh * W2
-                A13[x, y, kb + 0] = p_0[14] - wsh * W2
-                A16[x, y, kb + 0] = p_0[15] - wsh * W2
-                A15[x, y, kb + 0] = p_0[16] - wsh * W2
-                A18[x, y, kb + 0] = p_0[17] - wsh * W2
-                A17[x, y, kb + 0] = p_0[18] - wsh * W2
+                f0_0 = A0[x, y, kb + 0]
+                f1_0 = A1[x, y, kb + 0]
+                f2_0 = A2[x, y, kb + 0]
+                f3_0 = A3[x, y, kb + 0]
+                f4_0 = A4[x, y, kb + 0]
+                f5_0 = A5[x, y, kb + 0]
+                f6_0 = A6[x, y, kb + 0]
+                f7_0 = A7[x, y, kb + 0]
+                f8_0 = A8[x, y, kb + 0]
+                f9_0 = A9[x, y, kb + 0]
+                f10_0 = A10[x, y, kb + 0]
+                f11_0 = A11[x, y, kb + 0]
+                f12_0 = A12[x, y, kb + 0]
+                f13_0 = A13[x, y, kb + 0]
+                f14_0 = A14[x, y, kb + 0]
+                f15_0 = A15[x, y, kb + 0]
+                f16_0 = A16[x, y, kb + 0]
+                f17_0 = A17[x, y, kb + 0]
+                f18_0 = A18[x, y, kb + 0]
+                q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, kb + 0] = q0_0
+                A2[x, y, kb + 0] = q1_0
+                A1[x, y, kb + 0] = q2_0
+                A4[x, y, kb + 0] = q3_0
+                A3[x, y, kb + 0] = q4_0
+                A6[x, y, kb + 0] = q5_0
+                A5[x, y, kb + 0] = q6_0
+                A8[x, y, kb + 0] = q7_0
+                A7[x, y, kb + 0] = q8_0
+                A10[x, y, kb + 0] = q9_0
+                A9[x, y, kb + 0] = q10_0
+                A12[x, y, kb + 0] = q11_0
+                A11[x, y, kb + 0] = q12_0
+                A14[x, y, kb + 0] = q13_0
+                A13[x, y, kb + 0] = q14_0
+                A16[x, y, kb + 0] = q15_0
+                A15[x, y, kb + 0] = q16_0
+                A18[x, y, kb + 0] = q17_0
+                A17[x, y, kb + 0] = q18_0
             for k in range(nb, nz):
-                f0 = A0[x, y, k] + wsh * W0
-                f1 = A1[x, y, k] + wsh * W1
-                f2 = A2[x, y, k] + wsh * W1
-                f3 = A3[x, y, k] + wsh * W1
-                f4 = A4[x, y, k] + wsh * W1
-                f5 = A5[x, y, k] + wsh * W1
-                f6 = A6[x, y, k] + wsh * W1
-                f7 = A7[x, y, k] + wsh * W2
-                f8 = A8[x, y, k] + wsh * W2
-                f9 = A9[x, y, k] + wsh * W2
-                f10 = A10[x, y, k] + wsh * W2
-                f11 = A11[x, y, k] + wsh * W2
-                f12 = A12[x, y, k] + wsh * W2
-                f13 = A13[x, y, k] + wsh * W2
-                f14 = A14[x, y, k] + wsh * W2
-                f15 = A15[x, y, k] + wsh * W2
-                f16 = A16[x, y, k] + wsh * W2
-                f17 = A17[x, y, k] + wsh * W2
-                f18 = A18[x, y, k] + wsh * W2
-                p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, k] = p[0] - wsh * W0
-                A2[x, y, k] = p[1] - wsh * W1
-                A1[x, y, k] = p[2] - wsh * W1
-                A4[x, y, k] = p[3] - wsh * W1
-                A3[x, y, k] = p[4] - wsh * W1
-                A6[x, y, k] = p[5] - wsh * W1
-                A5[x, y, k] = p[6] - wsh * W1
-                A8[x, y, k] = p[7] - wsh * W2
-                A7[x, y, k] = p[8] - wsh * W2
-                A10[x, y, k] = p[9] - wsh * W2
-                A9[x, y, k] = p[10] - wsh * W2
-                A12[x, y, k] = p[11] - wsh * W2
-                A11[x, y, k] = p[12] - wsh * W2
-                A14[x, y, k] = p[13] - wsh * W2
-                A13[x, y, k] = p[14] - wsh * W2
-                A16[x, y, k] = p[15] - wsh * W2
-                A15[x, y, k] = p[16] - wsh * W2
-                A18[x, y, k] = p[17] - wsh * W2
-                A17[x, y, k] = p[18] - wsh * W2
-        elif (fl & 1) == 0 and nruns[line] >= 0:
+                f0 = A0[x, y, k]
+                f1 = A1[x, y, k]
+                f2 = A2[x, y, k]
+                f3 = A3[x, y, k]
+                f4 = A4[x, y, k]
+                f5 = A5[x, y, k]
+                f6 = A6[x, y, k]
+                f7 = A7[x, y, k]
+                f8 = A8[x, y, k]
+                f9 = A9[x, y, k]
+                f10 = A10[x, y, k]
+                f11 = A11[x, y, k]
+                f12 = A12[x, y, k]
+                f13 = A13[x, y, k]
+                f14 = A14[x, y, k]
+                f15 = A15[x, y, k]
+                f16 = A16[x, y, k]
+                f17 = A17[x, y, k]
+                f18 = A18[x, y, k]
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, k] = q0
+                A2[x, y, k] = q1
+                A1[x, y, k] = q2
+                A4[x, y, k] = q3
+                A3[x, y, k] = q4
+                A6[x, y, k] = q5
+                A5[x, y, k] = q6
+                A8[x, y, k] = q7
+                A7[x, y, k] = q8
+                A10[x, y, k] = q9
+                A9[x, y, k] = q10
+                A12[x, y, k] = q11
+                A11[x, y, k] = q12
+                A14[x, y, k] = q13
+                A13[x, y, k] = q14
+                A16[x, y, k] = q15
+                A15[x, y, k] = q16
+                A18[x, y, k] = q17
+                A17[x, y, k] = q18
+        elif nruns[line] >= 0:
             for r in range(nruns[line]):
                 k0 = runs[line, r, 0]
                 k1 = runs[line, r, 1]
                 if runs[line, r, 2] == 0:
                     for k in range(k0, k1):
-                        f0 = A0[x, y, k] + wsh * W0
-                        f1 = A1[x, y, k] + wsh * W1
-                        f2 = A2[x, y, k] + wsh * W1
-                        f3 = A3[x, y, k] + wsh * W1
-                        f4 = A4[x, y, k] + wsh * W1
-                        f5 = A5[x, y, k] + wsh * W1
-                        f6 = A6[x, y, k] + wsh * W1
-                        f7 = A7[x, y, k] + wsh * W2
-                        f8 = A8[x, y, k] + wsh * W2
-                        f9 = A9[x, y, k] + wsh * W2
-                        f10 = A10[x, y, k] + wsh * W2
-                        f11 = A11[x, y, k] + wsh * W2
-                        f12 = A12[x, y, k] + wsh * W2
-                        f13 = A13[x, y, k] + wsh * W2
-                        f14 = A14[x, y, k] + wsh * W2
-                        f15 = A15[x, y, k] + wsh * W2
-                        f16 = A16[x, y, k] + wsh * W2
-                        f17 = A17[x, y, k] + wsh * W2
-                        f18 = A18[x, y, k] + wsh * W2
-                        p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-                        A0[x, y, k] = p[0] - wsh * W0
-                        A2[x, y, k] = p[1] - wsh * W1
-                        A1[x, y, k] = p[2] - wsh * W1
-                        A4[x, y, k] = p[3] - wsh * W1
-                        A3[x, y, k] = p[4] - wsh * W1
-                        A6[x, y, k] = p[5] - wsh * W1
-                        A5[x, y, k] = p[6] - wsh * W1
-                        A8[x, y, k] = p[7] - wsh * W2
-                        A7[x, y, k] = p[8] - wsh * W2
-                        A10[x, y, k] = p[9] - wsh * W2
-                        A9[x, y, k] = p[10] - wsh * W2
-                        A12[x, y, k] = p[11] - wsh * W2
-                        A11[x, y, k] = p[12] - wsh * W2
-                        A14[x, y, k] = p[13] - wsh * W2
-                        A13[x, y, k] = p[14] - wsh * W2
-                        A16[x, y, k] = p[15] - wsh * W2
-                        A15[x, y, k] = p[16] - wsh * W2
-                        A18[x, y, k] = p[17] - wsh * W2
-                        A17[x, y, k] = p[18] - wsh * W2
+                        f0 = A0[x, y, k]
+                        f1 = A1[x, y, k]
+                        f2 = A2[x, y, k]
+                        f3 = A3[x, y, k]
+                        f4 = A4[x, y, k]
+                        f5 = A5[x, y, k]
+                        f6 = A6[x, y, k]
+                        f7 = A7[x, y, k]
+                        f8 = A8[x, y, k]
+                        f9 = A9[x, y, k]
+                        f10 = A10[x, y, k]
+                        f11 = A11[x, y, k]
+                        f12 = A12[x, y, k]
+                        f13 = A13[x, y, k]
+                        f14 = A14[x, y, k]
+                        f15 = A15[x, y, k]
+                        f16 = A16[x, y, k]
+                        f17 = A17[x, y, k]
+                        f18 = A18[x, y, k]
+                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                        A0[x, y, k] = q0
+                        A2[x, y, k] = q1
+                        A1[x, y, k] = q2
+                        A4[x, y, k] = q3
+                        A3[x, y, k] = q4
+                        A6[x, y, k] = q5
+                        A5[x, y, k] = q6
+                        A8[x, y, k] = q7
+                        A7[x, y, k] = q8
+                        A10[x, y, k] = q9
+                        A9[x, y, k] = q10
+                        A12[x, y, k] = q11
+                        A11[x, y, k] = q12
+                        A14[x, y, k] = q13
+                        A13[x, y, k] = q14
+                        A16[x, y, k] = q15
+                        A15[x, y, k] = q16
+                        A18[x, y, k] = q17
+                        A17[x, y, k] = q18
                 else:
                     for k in range(k0, k1):
-                        f0 = A0[x, y, k] + wsh * W0
-                        f1 = A1[x, y, k] + wsh * W1
-                        f2 = A2[x, y, k] + wsh * W1
-                        f3 = A3[x, y, k] + wsh * W1
-                        f4 = A4[x, y, k] + wsh * W1
-                        f5 = A5[x, y, k] + wsh * W1
-                        f6 = A6[x, y, k] + wsh * W1
-                        f7 = A7[x, y, k] + wsh * W2
-                        f8 = A8[x, y, k] + wsh * W2
-                        f9 = A9[x, y, k] + wsh * W2
-                        f10 = A10[x, y, k] + wsh * W2
-                        f11 = A11[x, y, k] + wsh * W2
-                        f12 = A12[x, y, k] + wsh * W2
-                        f13 = A13[x, y, k] + wsh * W2
-                        f14 = A14[x, y, k] + wsh * W2
-                        f15 = A15[x, y, k] + wsh * W2
-                        f16 = A16[x, y, k] + wsh * W2
-                        f17 = A17[x, y, k] + wsh * W2
-                        f18 = A18[x, y, k] + wsh * W2
-                        p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, B[x, y, k], us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
+                        f0 = A0[x, y, k]
+                        f1 = A1[x, y, k]
+                        f2 = A2[x, y, k]
+                        f3 = A3[x, y, k]
+                        f4 = A4[x, y, k]
+                        f5 = A5[x, y, k]
+                        f6 = A6[x, y, k]
+                        f7 = A7[x, y, k]
+                        f8 = A8[x, y, k]
+                        f9 = A9[x, y, k]
+                        f10 = A10[x, y, k]
+                        f11 = A11[x, y, k]
+                        f12 = A12[x, y, k]
+                        f13 = A13[x, y, k]
+                        f14 = A14[x, y, k]
+                        f15 = A15[x, y, k]
+                        f16 = A16[x, y, k]
+                        f17 = A17[x, y, k]
+                        f18 = A18[x, y, k]
+                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, B[x, y, k], us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
                         fout[0, x, y, k] = gx
                         fout[1, x, y, k] = gy
                         fout[2, x, y, k] = gz
-                        A0[x, y, k] = p[0] - wsh * W0
-                        A2[x, y, k] = p[1] - wsh * W1
-                        A1[x, y, k] = p[2] - wsh * W1
-                        A4[x, y, k] = p[3] - wsh * W1
-                        A3[x, y, k] = p[4] - wsh * W1
-                        A6[x, y, k] = p[5] - wsh * W1
-                        A5[x, y, k] = p[6] - wsh * W1
-                        A8[x, y, k] = p[7] - wsh * W2
-                        A7[x, y, k] = p[8] - wsh * W2
-                        A10[x, y, k] = p[9] - wsh * W2
-                        A9[x, y, k] = p[10] - wsh * W2
-                        A12[x, y, k] = p[11] - wsh * W2
-                        A11[x, y, k] = p[12] - wsh * W2
-                        A14[x, y, k] = p[13] - wsh * W2
-                        A13[x, y, k] = p[14] - wsh * W2
-                        A16[x, y, k] = p[15] - wsh * W2
-                        A15[x, y, k] = p[16] - wsh * W2
-                        A18[x, y, k] = p[17] - wsh * W2
-                        A17[x, y, k] = p[18] - wsh * W2
+                        A0[x, y, k] = q0
+                        A2[x, y, k] = q1
+                        A1[x, y, k] = q2
+                        A4[x, y, k] = q3
+                        A3[x, y, k] = q4
+                        A6[x, y, k] = q5
+                        A5[x, y, k] = q6
+                        A8[x, y, k] = q7
+                        A7[x, y, k] = q8
+                        A10[x, y, k] = q9
+                        A9[x, y, k] = q10
+                        A12[x, y, k] = q11
+                        A11[x, y, k] = q12
+                        A14[x, y, k] = q13
+                        A13[x, y, k] = q14
+                        A16[x, y, k] = q15
+                        A15[x, y, k] = q16
+                        A18[x, y, k] = q17
+                        A17[x, y, k] = q18
         elif (fl & 1) == 0:
             nb = nz - nz % UNROLL
             for kb in range(0, nb, UNROLL):
-                f0_0 = A0[x, y, kb + 0] + wsh * W0
-                f1_0 = A1[x, y, kb + 0] + wsh * W1
-                f2_0 = A2[x, y, kb + 0] + wsh * W1
-                f3_0 = A3[x, y, kb + 0] + wsh * W1
-                f4_0 = A4[x, y, kb + 0] + wsh * W1
-                f5_0 = A5[x, y, kb + 0] + wsh * W1
-                f6_0 = A6[x, y, kb + 0] + wsh * W1
-                f7_0 = A7[x, y, kb + 0] + wsh * W2
-                f8_0 = A8[x, y, kb + 0] + wsh * W2
-                f9_0 = A9[x, y, kb + 0] + wsh * W2
-                f10_0 = A10[x, y, kb + 0] + wsh * W2
-                f11_0 = A11[x, y, kb + 0] + wsh * W2
-                f12_0 = A12[x, y, kb + 0] + wsh * W2
-                f13_0 = A13[x, y, kb + 0] + wsh * W2
-                f14_0 = A14[x, y, kb + 0] + wsh * W2
-                f15_0 = A15[x, y, kb + 0] + wsh * W2
-                f16_0 = A16[x, y, kb + 0] + wsh * W2
-                f17_0 = A17[x, y, kb + 0] + wsh * W2
-                f18_0 = A18[x, y, kb + 0] + wsh * W2
+                f0_0 = A0[x, y, kb + 0]
+                f1_0 = A1[x, y, kb + 0]
+                f2_0 = A2[x, y, kb + 0]
+                f3_0 = A3[x, y, kb + 0]
+                f4_0 = A4[x, y, kb + 0]
+                f5_0 = A5[x, y, kb + 0]
+                f6_0 = A6[x, y, kb + 0]
+                f7_0 = A7[x, y, kb + 0]
+                f8_0 = A8[x, y, kb + 0]
+                f9_0 = A9[x, y, kb + 0]
+                f10_0 = A10[x, y, kb + 0]
+                f11_0 = A11[x, y, kb + 0]
+                f12_0 = A12[x, y, kb + 0]
+                f13_0 = A13[x, y, kb + 0]
+                f14_0 = A14[x, y, kb + 0]
+                f15_0 = A15[x, y, kb + 0]
+                f16_0 = A16[x, y, kb + 0]
+                f17_0 = A17[x, y, kb + 0]
+                f18_0 = A18[x, y, kb + 0]
                 if B[x, y, kb + 0] > 0.0:
                     b_0 = B[x, y, kb + 0]
                     if b_0 > 0.0:
-                        p_0, gx, gy, gz = node_psm((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, b_0, us[0, x, y, kb + 0], us[1, x, y, kb + 0], us[2, x, y, kb + 0], superpose)
+                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0, gx, gy, gz = node_psm((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, b_0, us[0, x, y, kb + 0], us[1, x, y, kb + 0], us[2, x, y, kb + 0], superpose, wsh)
                         fout[0, x, y, kb + 0] = gx
                         fout[1, x, y, kb + 0] = gy
                         fout[2, x, y, kb + 0] = gz
                     else:
-                        p_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm)
+                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
                 else:
-                    p_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, kb + 0] = p_0[0] - wsh * W0
-                A2[x, y, kb + 0] = p_0[1] - wsh * W1
-                A1[x, y, kb + 0] = p_0[2] - wsh * W1
-                A4[x, y, kb + 0] = p_0[3] - wsh * W1
-                A3[x, y, kb + 0] = p_0[4] - wsh * W1
-                A6[x, y, kb + 0] = p_0[5] - wsh * W1
-                A5[x, y, kb + 0] = p_0[6] - wsh * W1
-                A8[x, y, kb + 0] = p_0[7] - wsh * W2
-                A7[x, y, kb + 0] = p_0[8] - wsh * W2
-                A10[x, y, kb + 0] = p_0[9] - wsh * W2
-                A9[x, y, kb + 0] = p_0[10] - wsh * W2
-                A12[x, y, kb + 0] = p_0[11] - wsh * W2
-                A11[x, y, kb + 0] = p_0[12] - wsh * W2
-                A14[x, y, kb + 0] = p_0[13] - wsh * W2
-                A13[x, y, kb + 0] = p_0[14] - wsh * W2
-                A16[x, y, kb + 0] = p_0[15] - wsh * W2
-                A15[x, y, kb + 0] = p_0[16] - wsh * W2
-                A18[x, y, kb + 0] = p_0[17] - wsh * W2
-                A17[x, y, kb + 0] = p_0[18] - wsh * W2
+                    q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, kb + 0] = q0_0
+                A2[x, y, kb + 0] = q1_0
+                A1[x, y, kb + 0] = q2_0
+                A4[x, y, kb + 0] = q3_0
+                A3[x, y, kb + 0] = q4_0
+                A6[x, y, kb + 0] = q5_0
+                A5[x, y, kb + 0] = q6_0
+                A8[x, y, kb + 0] = q7_0
+                A7[x, y, kb + 0] = q8_0
+                A10[x, y, kb + 0] = q9_0
+                A9[x, y, kb + 0] = q10_0
+                A12[x, y, kb + 0] = q11_0
+                A11[x, y, kb + 0] = q12_0
+                A14[x, y, kb + 0] = q13_0
+                A13[x, y, kb + 0] = q14_0
+                A16[x, y, kb + 0] = q15_0
+                A15[x, y, kb + 0] = q16_0
+                A18[x, y, kb + 0] = q17_0
+                A17[x, y, kb + 0] = q18_0
             for k in range(nb, nz):
-                f0 = A0[x, y, k] + wsh * W0
-                f1 = A1[x, y, k] + wsh * W1
-                f2 = A2[x, y, k] + wsh * W1
-                f3 = A3[x, y, k] + wsh * W1
-                f4 = A4[x, y, k] + wsh * W1
-                f5 = A5[x, y, k] + wsh * W1
-                f6 = A6[x, y, k] + wsh * W1
-                f7 = A7[x, y, k] + wsh * W2
-                f8 = A8[x, y, k] + wsh * W2
-                f9 = A9[x, y, k] + wsh * W2
-                f10 = A10[x, y, k] + wsh * W2
-                f11 = A11[x, y, k] + wsh * W2
-                f12 = A12[x, y, k] + wsh * W2
-                f13 = A13[x, y, k] + wsh * W2
-                f14 = A14[x, y, k] + wsh * W2
-                f15 = A15[x, y, k] + wsh * W2
-                f16 = A16[x, y, k] + wsh * W2
-                f17 = A17[x, y, k] + wsh * W2
-                f18 = A18[x, y, k] + wsh * W2
+                f0 = A0[x, y, k]
+                f1 = A1[x, y, k]
+                f2 = A2[x, y, k]
+                f3 = A3[x, y, k]
+                f4 = A4[x, y, k]
+                f5 = A5[x, y, k]
+                f6 = A6[x, y, k]
+                f7 = A7[x, y, k]
+                f8 = A8[x, y, k]
+                f9 = A9[x, y, k]
+                f10 = A10[x, y, k]
+                f11 = A11[x, y, k]
+                f12 = A12[x, y, k]
+                f13 = A13[x, y, k]
+                f14 = A14[x, y, k]
+                f15 = A15[x, y, k]
+                f16 = A16[x, y, k]
+                f17 = A17[x, y, k]
+                f18 = A18[x, y, k]
                 b = B[x, y, k]
                 if b > 0.0:
-                    p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, k] = p[0] - wsh * W0
-                A2[x, y, k] = p[1] - wsh * W1
-                A1[x, y, k] = p[2] - wsh * W1
-                A4[x, y, k] = p[3] - wsh * W1
-                A3[x, y, k] = p[4] - wsh * W1
-                A6[x, y, k] = p[5] - wsh * W1
-                A5[x, y, k] = p[6] - wsh * W1
-                A8[x, y, k] = p[7] - wsh * W2
-                A7[x, y, k] = p[8] - wsh * W2
-                A10[x, y, k] = p[9] - wsh * W2
-                A9[x, y, k] = p[10] - wsh * W2
-                A12[x, y, k] = p[11] - wsh * W2
-                A11[x, y, k] = p[12] - wsh * W2
-                A14[x, y, k] = p[13] - wsh * W2
-                A13[x, y, k] = p[14] - wsh * W2
-                A16[x, y, k] = p[15] - wsh * W2
-                A15[x, y, k] = p[16] - wsh * W2
-                A18[x, y, k] = p[17] - wsh * W2
-                A17[x, y, k] = p[18] - wsh * W2
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, k] = q0
+                A2[x, y, k] = q1
+                A1[x, y, k] = q2
+                A4[x, y, k] = q3
+                A3[x, y, k] = q4
+                A6[x, y, k] = q5
+                A5[x, y, k] = q6
+                A8[x, y, k] = q7
+                A7[x, y, k] = q8
+                A10[x, y, k] = q9
+                A9[x, y, k] = q10
+                A12[x, y, k] = q11
+                A11[x, y, k] = q12
+                A14[x, y, k] = q13
+                A13[x, y, k] = q14
+                A16[x, y, k] = q15
+                A15[x, y, k] = q16
+                A18[x, y, k] = q17
+                A17[x, y, k] = q18
         else:
             for k in range(nz):
                 if solid[x, y, k]:
                     continue
-                f0 = A0[x, y, k] + wsh * W0
-                f1 = A1[x, y, k] + wsh * W1
-                f2 = A2[x, y, k] + wsh * W1
-                f3 = A3[x, y, k] + wsh * W1
-                f4 = A4[x, y, k] + wsh * W1
-                f5 = A5[x, y, k] + wsh * W1
-                f6 = A6[x, y, k] + wsh * W1
-                f7 = A7[x, y, k] + wsh * W2
-                f8 = A8[x, y, k] + wsh * W2
-                f9 = A9[x, y, k] + wsh * W2
-                f10 = A10[x, y, k] + wsh * W2
-                f11 = A11[x, y, k] + wsh * W2
-                f12 = A12[x, y, k] + wsh * W2
-                f13 = A13[x, y, k] + wsh * W2
-                f14 = A14[x, y, k] + wsh * W2
-                f15 = A15[x, y, k] + wsh * W2
-                f16 = A16[x, y, k] + wsh * W2
-                f17 = A17[x, y, k] + wsh * W2
-                f18 = A18[x, y, k] + wsh * W2
+                f0 = A0[x, y, k]
+                f1 = A1[x, y, k]
+                f2 = A2[x, y, k]
+                f3 = A3[x, y, k]
+                f4 = A4[x, y, k]
+                f5 = A5[x, y, k]
+                f6 = A6[x, y, k]
+                f7 = A7[x, y, k]
+                f8 = A8[x, y, k]
+                f9 = A9[x, y, k]
+                f10 = A10[x, y, k]
+                f11 = A11[x, y, k]
+                f12 = A12[x, y, k]
+                f13 = A13[x, y, k]
+                f14 = A14[x, y, k]
+                f15 = A15[x, y, k]
+                f16 = A16[x, y, k]
+                f17 = A17[x, y, k]
+                f18 = A18[x, y, k]
                 b = B[x, y, k]
                 if b > 0.0:
-                    p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b,
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b,
                                              us[0, x, y, k], us[1, x, y, k], us[2, x, y, k],
-                                             superpose)
+                                             superpose, wsh)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, k] = p[0] - wsh * W0
-                A2[x, y, k] = p[1] - wsh * W1
-                A1[x, y, k] = p[2] - wsh * W1
-                A4[x, y, k] = p[3] - wsh * W1
-                A3[x, y, k] = p[4] - wsh * W1
-                A6[x, y, k] = p[5] - wsh * W1
-                A5[x, y, k] = p[6] - wsh * W1
-                A8[x, y, k] = p[7] - wsh * W2
-                A7[x, y, k] = p[8] - wsh * W2
-                A10[x, y, k] = p[9] - wsh * W2
-                A9[x, y, k] = p[10] - wsh * W2
-                A12[x, y, k] = p[11] - wsh * W2
-                A11[x, y, k] = p[12] - wsh * W2
-                A14[x, y, k] = p[13] - wsh * W2
-                A13[x, y, k] = p[14] - wsh * W2
-                A16[x, y, k] = p[15] - wsh * W2
-                A15[x, y, k] = p[16] - wsh * W2
-                A18[x, y, k] = p[17] - wsh * W2
-                A17[x, y, k] = p[18] - wsh * W2
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, k] = q0
+                A2[x, y, k] = q1
+                A1[x, y, k] = q2
+                A4[x, y, k] = q3
+                A3[x, y, k] = q4
+                A6[x, y, k] = q5
+                A5[x, y, k] = q6
+                A8[x, y, k] = q7
+                A7[x, y, k] = q8
+                A10[x, y, k] = q9
+                A9[x, y, k] = q10
+                A12[x, y, k] = q11
+                A11[x, y, k] = q12
+                A14[x, y, k] = q13
+                A13[x, y, k] = q14
+                A16[x, y, k] = q15
+                A15[x, y, k] = q16
+                A18[x, y, k] = q17
+                A17[x, y, k] = q18
 
 
-@njit(cache=True, parallel=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+@njit(cache=True, parallel=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose):
     """Odd AA step (gather from neighbours, scatter to neighbours) over the lattice, in place."""
     nx, ny, nz = solid.shape
@@ -422,702 +438,604 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
         xp = x + 1 if x < nx - 1 else 0
         ym = y - 1 if y > 0 else ny - 1
         yp = y + 1 if y < ny - 1 else 0
-        if (fl & 6) == 0:
+        if (fl & 5) == 0:
             # k = 0 (periodic wrap peeled)
             k = 0
-            f0 = A0[x, y, k] + wsh * W0
-            f1 = A2[xm, y, k] + wsh * W1
-            f2 = A1[xp, y, k] + wsh * W1
-            f3 = A4[x, ym, k] + wsh * W1
-            f4 = A3[x, yp, k] + wsh * W1
-            f5 = A6[x, y, nz - 1] + wsh * W1
-            f6 = A5[x, y, 1] + wsh * W1
-            f7 = A8[xm, ym, k] + wsh * W2
-            f8 = A7[xp, yp, k] + wsh * W2
-            f9 = A10[xm, yp, k] + wsh * W2
-            f10 = A9[xp, ym, k] + wsh * W2
-            f11 = A12[xm, y, nz - 1] + wsh * W2
-            f12 = A11[xp, y, 1] + wsh * W2
-            f13 = A14[xm, y, 1] + wsh * W2
-            f14 = A13[xp, y, nz - 1] + wsh * W2
-            f15 = A16[x, ym, nz - 1] + wsh * W2
-            f16 = A15[x, yp, 1] + wsh * W2
-            f17 = A18[x, ym, 1] + wsh * W2
-            f18 = A17[x, yp, nz - 1] + wsh * W2
-            p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-            A0[x, y, k] = p[0] - wsh * W0
-            A1[xp, y, k] = p[1] - wsh * W1
-            A2[xm, y, k] = p[2] - wsh * W1
-            A3[x, yp, k] = p[3] - wsh * W1
-            A4[x, ym, k] = p[4] - wsh * W1
-            A5[x, y, 1] = p[5] - wsh * W1
-            A6[x, y, nz - 1] = p[6] - wsh * W1
-            A7[xp, yp, k] = p[7] - wsh * W2
-            A8[xm, ym, k] = p[8] - wsh * W2
-            A9[xp, ym, k] = p[9] - wsh * W2
-            A10[xm, yp, k] = p[10] - wsh * W2
-            A11[xp, y, 1] = p[11] - wsh * W2
-            A12[xm, y, nz - 1] = p[12] - wsh * W2
-            A13[xp, y, nz - 1] = p[13] - wsh * W2
-            A14[xm, y, 1] = p[14] - wsh * W2
-            A15[x, yp, 1] = p[15] - wsh * W2
-            A16[x, ym, nz - 1] = p[16] - wsh * W2
-            A17[x, yp, nz - 1] = p[17] - wsh * W2
-            A18[x, ym, 1] = p[18] - wsh * W2
+            f0 = A0[x, y, k]
+            f1 = A2[xm, y, k]
+            f2 = A1[xp, y, k]
+            f3 = A4[x, ym, k]
+            f4 = A3[x, yp, k]
+            f5 = A6[x, y, nz - 1]
+            f6 = A5[x, y, 1]
+            f7 = A8[xm, ym, k]
+            f8 = A7[xp, yp, k]
+            f9 = A10[xm, yp, k]
+            f10 = A9[xp, ym, k]
+            f11 = A12[xm, y, nz - 1]
+            f12 = A11[xp, y, 1]
+            f13 = A14[xm, y, 1]
+            f14 = A13[xp, y, nz - 1]
+            f15 = A16[x, ym, nz - 1]
+            f16 = A15[x, yp, 1]
+            f17 = A18[x, ym, 1]
+            f18 = A17[x, yp, nz - 1]
+            q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+            A0[x, y, k] = q0
+            A1[xp, y, k] = q1
+            A2[xm, y, k] = q2
+            A3[x, yp, k] = q3
+            A4[x, ym, k] = q4
+            A5[x, y, 1] = q5
+            A6[x, y, nz - 1] = q6
+            A7[xp, yp, k] = q7
+            A8[xm, ym, k] = q8
+            A9[xp, ym, k] = q9
+            A10[xm, yp, k] = q10
+            A11[xp, y, 1] = q11
+            A12[xm, y, nz - 1] = q12
+            A13[xp, y, nz - 1] = q13
+            A14[xm, y, 1] = q14
+            A15[x, yp, 1] = q15
+            A16[x, ym, nz - 1] = q16
+            A17[x, yp, nz - 1] = q17
+            A18[x, ym, 1] = q18
             nb = 1 + ((nz - 2) // UNROLL) * UNROLL
             for kb in range(1, nb, UNROLL):
-                f0_0 = A0[x, y, kb + 0] + wsh * W0
-                f1_0 = A2[xm, y, kb + 0] + wsh * W1
-                f2_0 = A1[xp, y, kb + 0] + wsh * W1
-                f3_0 = A4[x, ym, kb + 0] + wsh * W1
-                f4_0 = A3[x, yp, kb + 0] + wsh * W1
-                f5_0 = A6[x, y, kb + -1] + wsh * W1
-                f6_0 = A5[x, y, kb + 1] + wsh * W1
-                f7_0 = A8[xm, ym, kb + 0] + wsh * W2
-                f8_0 = A7[xp, yp, kb + 0] + wsh * W2
-                f9_0 = A10[xm, yp, kb + 0] + wsh * W2
-                f10_0 = A9[xp, ym, kb + 0] + wsh * W2
-                f11_0 = A12[xm, y, kb + -1] + wsh * W2
-                f12_0 = A11[xp, y, kb + 1] + wsh * W2
-                f13_0 = A14[xm, y, kb + 1] + wsh * W2
-                f14_0 = A13[xp, y, kb + -1] + wsh * W2
-                f15_0 = A16[x, ym, kb + -1] + wsh * W2
-                f16_0 = A15[x, yp, kb + 1] + wsh * W2
-                f17_0 = A18[x, ym, kb + 1] + wsh * W2
-                f18_0 = A17[x, yp, kb + -1] + wsh * W2
-                p_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, kb + 0] = p_0[0] - wsh * W0
-                A1[xp, y, kb + 0] = p_0[1] - wsh * W1
-                A2[xm, y, kb + 0] = p_0[2] - wsh * W1
-                A3[x, yp, kb + 0] = p_0[3] - wsh * W1
-                A4[x, ym, kb + 0] = p_0[4] - wsh * W1
-                A5[x, y, kb + 1] = p_0[5] - wsh * W1
-                A6[x, y, kb + -1] = p_0[6] - wsh * W1
-                A7[xp, yp, kb + 0] = p_0[7] - wsh * W2
-                A8[xm, ym, kb + 0] = p_0[8] - wsh * W2
-                A9[xp, ym, kb + 0] = p_0[9] - wsh * W2
-                A10[xm, yp, kb + 0] = p_0[10] - wsh * W2
-                A11[xp, y, kb + 1] = p_0[11] - wsh * W2
-                A12[xm, y, kb + -1] = p_0[12] - wsh * W2
-                A13[xp, y, kb + -1] = p_0[13] - wsh * W2
-                A14[xm, y, kb + 1] = p_0[14] - wsh * W2
-                A15[x, yp, kb + 1] = p_0[15] - wsh * W2
-                A16[x, ym, kb + -1] = p_0[16] - wsh * W2
-                A17[x, yp, kb + -1] = p_0[17] - wsh * W2
-                A18[x, ym, kb + 1] = p_0[18] - wsh * W2
+                f0_0 = A0[x, y, kb + 0]
+                f1_0 = A2[xm, y, kb + 0]
+                f2_0 = A1[xp, y, kb + 0]
+                f3_0 = A4[x, ym, kb + 0]
+                f4_0 = A3[x, yp, kb + 0]
+                f5_0 = A6[x, y, kb + -1]
+                f6_0 = A5[x, y, kb + 1]
+                f7_0 = A8[xm, ym, kb + 0]
+                f8_0 = A7[xp, yp, kb + 0]
+                f9_0 = A10[xm, yp, kb + 0]
+                f10_0 = A9[xp, ym, kb + 0]
+                f11_0 = A12[xm, y, kb + -1]
+                f12_0 = A11[xp, y, kb + 1]
+                f13_0 = A14[xm, y, kb + 1]
+                f14_0 = A13[xp, y, kb + -1]
+                f15_0 = A16[x, ym, kb + -1]
+                f16_0 = A15[x, yp, kb + 1]
+                f17_0 = A18[x, ym, kb + 1]
+                f18_0 = A17[x, yp, kb + -1]
+                q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, kb + 0] = q0_0
+                A1[xp, y, kb + 0] = q1_0
+                A2[xm, y, kb + 0] = q2_0
+                A3[x, yp, kb + 0] = q3_0
+                A4[x, ym, kb + 0] = q4_0
+                A5[x, y, kb + 1] = q5_0
+                A6[x, y, kb + -1] = q6_0
+                A7[xp, yp, kb + 0] = q7_0
+                A8[xm, ym, kb + 0] = q8_0
+                A9[xp, ym, kb + 0] = q9_0
+                A10[xm, yp, kb + 0] = q10_0
+                A11[xp, y, kb + 1] = q11_0
+                A12[xm, y, kb + -1] = q12_0
+                A13[xp, y, kb + -1] = q13_0
+                A14[xm, y, kb + 1] = q14_0
+                A15[x, yp, kb + 1] = q15_0
+                A16[x, ym, kb + -1] = q16_0
+                A17[x, yp, kb + -1] = q17_0
+                A18[x, ym, kb + 1] = q18_0
             for k in range(nb, nz - 1):
-                f0 = A0[x, y, k] + wsh * W0
-                f1 = A2[xm, y, k] + wsh * W1
-                f2 = A1[xp, y, k] + wsh * W1
-                f3 = A4[x, ym, k] + wsh * W1
-                f4 = A3[x, yp, k] + wsh * W1
-                f5 = A6[x, y, k - 1] + wsh * W1
-                f6 = A5[x, y, k + 1] + wsh * W1
-                f7 = A8[xm, ym, k] + wsh * W2
-                f8 = A7[xp, yp, k] + wsh * W2
-                f9 = A10[xm, yp, k] + wsh * W2
-                f10 = A9[xp, ym, k] + wsh * W2
-                f11 = A12[xm, y, k - 1] + wsh * W2
-                f12 = A11[xp, y, k + 1] + wsh * W2
-                f13 = A14[xm, y, k + 1] + wsh * W2
-                f14 = A13[xp, y, k - 1] + wsh * W2
-                f15 = A16[x, ym, k - 1] + wsh * W2
-                f16 = A15[x, yp, k + 1] + wsh * W2
-                f17 = A18[x, ym, k + 1] + wsh * W2
-                f18 = A17[x, yp, k - 1] + wsh * W2
-                p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, k] = p[0] - wsh * W0
-                A1[xp, y, k] = p[1] - wsh * W1
-                A2[xm, y, k] = p[2] - wsh * W1
-                A3[x, yp, k] = p[3] - wsh * W1
-                A4[x, ym, k] = p[4] - wsh * W1
-                A5[x, y, k + 1] = p[5] - wsh * W1
-                A6[x, y, k - 1] = p[6] - wsh * W1
-                A7[xp, yp, k] = p[7] - wsh * W2
-                A8[xm, ym, k] = p[8] - wsh * W2
-                A9[xp, ym, k] = p[9] - wsh * W2
-                A10[xm, yp, k] = p[10] - wsh * W2
-                A11[xp, y, k + 1] = p[11] - wsh * W2
-                A12[xm, y, k - 1] = p[12] - wsh * W2
-                A13[xp, y, k - 1] = p[13] - wsh * W2
-                A14[xm, y, k + 1] = p[14] - wsh * W2
-                A15[x, yp, k + 1] = p[15] - wsh * W2
-                A16[x, ym, k - 1] = p[16] - wsh * W2
-                A17[x, yp, k - 1] = p[17] - wsh * W2
-                A18[x, ym, k + 1] = p[18] - wsh * W2
+                f0 = A0[x, y, k]
+                f1 = A2[xm, y, k]
+                f2 = A1[xp, y, k]
+                f3 = A4[x, ym, k]
+                f4 = A3[x, yp, k]
+                f5 = A6[x, y, k - 1]
+                f6 = A5[x, y, k + 1]
+                f7 = A8[xm, ym, k]
+                f8 = A7[xp, yp, k]
+                f9 = A10[xm, yp, k]
+                f10 = A9[xp, ym, k]
+                f11 = A12[xm, y, k - 1]
+                f12 = A11[xp, y, k + 1]
+                f13 = A14[xm, y, k + 1]
+                f14 = A13[xp, y, k - 1]
+                f15 = A16[x, ym, k - 1]
+                f16 = A15[x, yp, k + 1]
+                f17 = A18[x, ym, k + 1]
+                f18 = A17[x, yp, k - 1]
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, k] = q0
+                A1[xp, y, k] = q1
+                A2[xm, y, k] = q2
+                A3[x, yp, k] = q3
+                A4[x, ym, k] = q4
+                A5[x, y, k + 1] = q5
+                A6[x, y, k - 1] = q6
+                A7[xp, yp, k] = q7
+                A8[xm, ym, k] = q8
+                A9[xp, ym, k] = q9
+                A10[xm, yp, k] = q10
+                A11[xp, y, k + 1] = q11
+                A12[xm, y, k - 1] = q12
+                A13[xp, y, k - 1] = q13
+                A14[xm, y, k + 1] = q14
+                A15[x, yp, k + 1] = q15
+                A16[x, ym, k - 1] = q16
+                A17[x, yp, k - 1] = q17
+                A18[x, ym, k + 1] = q18
             k = nz - 1
-            f0 = A0[x, y, k] + wsh * W0
-            f1 = A2[xm, y, k] + wsh * W1
-            f2 = A1[xp, y, k] + wsh * W1
-            f3 = A4[x, ym, k] + wsh * W1
-            f4 = A3[x, yp, k] + wsh * W1
-            f5 = A6[x, y, k - 1] + wsh * W1
-            f6 = A5[x, y, 0] + wsh * W1
-            f7 = A8[xm, ym, k] + wsh * W2
-            f8 = A7[xp, yp, k] + wsh * W2
-            f9 = A10[xm, yp, k] + wsh * W2
-            f10 = A9[xp, ym, k] + wsh * W2
-            f11 = A12[xm, y, k - 1] + wsh * W2
-            f12 = A11[xp, y, 0] + wsh * W2
-            f13 = A14[xm, y, 0] + wsh * W2
-            f14 = A13[xp, y, k - 1] + wsh * W2
-            f15 = A16[x, ym, k - 1] + wsh * W2
-            f16 = A15[x, yp, 0] + wsh * W2
-            f17 = A18[x, ym, 0] + wsh * W2
-            f18 = A17[x, yp, k - 1] + wsh * W2
-            p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-            A0[x, y, k] = p[0] - wsh * W0
-            A1[xp, y, k] = p[1] - wsh * W1
-            A2[xm, y, k] = p[2] - wsh * W1
-            A3[x, yp, k] = p[3] - wsh * W1
-            A4[x, ym, k] = p[4] - wsh * W1
-            A5[x, y, 0] = p[5] - wsh * W1
-            A6[x, y, k - 1] = p[6] - wsh * W1
-            A7[xp, yp, k] = p[7] - wsh * W2
-            A8[xm, ym, k] = p[8] - wsh * W2
-            A9[xp, ym, k] = p[9] - wsh * W2
-            A10[xm, yp, k] = p[10] - wsh * W2
-            A11[xp, y, 0] = p[11] - wsh * W2
-            A12[xm, y, k - 1] = p[12] - wsh * W2
-            A13[xp, y, k - 1] = p[13] - wsh * W2
-            A14[xm, y, 0] = p[14] - wsh * W2
-            A15[x, yp, 0] = p[15] - wsh * W2
-            A16[x, ym, k - 1] = p[16] - wsh * W2
-            A17[x, yp, k - 1] = p[17] - wsh * W2
-            A18[x, ym, 0] = p[18] - wsh * W2
-        elif (fl & 2) == 0 and nruns[line] >= 0:
+            f0 = A0[x, y, k]
+            f1 = A2[xm, y, k]
+            f2 = A1[xp, y, k]
+            f3 = A4[x, ym, k]
+            f4 = A3[x, yp, k]
+            f5 = A6[x, y, k - 1]
+            f6 = A5[x, y, 0]
+            f7 = A8[xm, ym, k]
+            f8 = A7[xp, yp, k]
+            f9 = A10[xm, yp, k]
+            f10 = A9[xp, ym, k]
+            f11 = A12[xm, y, k - 1]
+            f12 = A11[xp, y, 0]
+            f13 = A14[xm, y, 0]
+            f14 = A13[xp, y, k - 1]
+            f15 = A16[x, ym, k - 1]
+            f16 = A15[x, yp, 0]
+            f17 = A18[x, ym, 0]
+            f18 = A17[x, yp, k - 1]
+            q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+            A0[x, y, k] = q0
+            A1[xp, y, k] = q1
+            A2[xm, y, k] = q2
+            A3[x, yp, k] = q3
+            A4[x, ym, k] = q4
+            A5[x, y, 0] = q5
+            A6[x, y, k - 1] = q6
+            A7[xp, yp, k] = q7
+            A8[xm, ym, k] = q8
+            A9[xp, ym, k] = q9
+            A10[xm, yp, k] = q10
+            A11[xp, y, 0] = q11
+            A12[xm, y, k - 1] = q12
+            A13[xp, y, k - 1] = q13
+            A14[xm, y, 0] = q14
+            A15[x, yp, 0] = q15
+            A16[x, ym, k - 1] = q16
+            A17[x, yp, k - 1] = q17
+            A18[x, ym, 0] = q18
+        elif nruns[line] >= 0:
             k = 0
-            f0 = A0[x, y, k] + wsh * W0
-            f1 = A2[xm, y, k] + wsh * W1
-            f2 = A1[xp, y, k] + wsh * W1
-            f3 = A4[x, ym, k] + wsh * W1
-            f4 = A3[x, yp, k] + wsh * W1
-            f5 = A6[x, y, nz - 1] + wsh * W1
-            f6 = A5[x, y, 1] + wsh * W1
-            f7 = A8[xm, ym, k] + wsh * W2
-            f8 = A7[xp, yp, k] + wsh * W2
-            f9 = A10[xm, yp, k] + wsh * W2
-            f10 = A9[xp, ym, k] + wsh * W2
-            f11 = A12[xm, y, nz - 1] + wsh * W2
-            f12 = A11[xp, y, 1] + wsh * W2
-            f13 = A14[xm, y, 1] + wsh * W2
-            f14 = A13[xp, y, nz - 1] + wsh * W2
-            f15 = A16[x, ym, nz - 1] + wsh * W2
-            f16 = A15[x, yp, 1] + wsh * W2
-            f17 = A18[x, ym, 1] + wsh * W2
-            f18 = A17[x, yp, nz - 1] + wsh * W2
-            b = B[x, y, k]
-            if b > 0.0:
-                p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
-                fout[0, x, y, k] = gx
-                fout[1, x, y, k] = gy
-                fout[2, x, y, k] = gz
-            else:
-                p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-            A0[x, y, k] = p[0] - wsh * W0
-            A1[xp, y, k] = p[1] - wsh * W1
-            A2[xm, y, k] = p[2] - wsh * W1
-            A3[x, yp, k] = p[3] - wsh * W1
-            A4[x, ym, k] = p[4] - wsh * W1
-            A5[x, y, 1] = p[5] - wsh * W1
-            A6[x, y, nz - 1] = p[6] - wsh * W1
-            A7[xp, yp, k] = p[7] - wsh * W2
-            A8[xm, ym, k] = p[8] - wsh * W2
-            A9[xp, ym, k] = p[9] - wsh * W2
-            A10[xm, yp, k] = p[10] - wsh * W2
-            A11[xp, y, 1] = p[11] - wsh * W2
-            A12[xm, y, nz - 1] = p[12] - wsh * W2
-            A13[xp, y, nz - 1] = p[13] - wsh * W2
-            A14[xm, y, 1] = p[14] - wsh * W2
-            A15[x, yp, 1] = p[15] - wsh * W2
-            A16[x, ym, nz - 1] = p[16] - wsh * W2
-            A17[x, yp, nz - 1] = p[17] - wsh * W2
-            A18[x, ym, 1] = p[18] - wsh * W2
+            if solid[x, y, 0] == 0:
+                f0 = A0[x, y, k]
+                f1 = A2[xm, y, k]
+                f2 = A1[xp, y, k]
+                f3 = A4[x, ym, k]
+                f4 = A3[x, yp, k]
+                f5 = A6[x, y, nz - 1]
+                f6 = A5[x, y, 1]
+                f7 = A8[xm, ym, k]
+                f8 = A7[xp, yp, k]
+                f9 = A10[xm, yp, k]
+                f10 = A9[xp, ym, k]
+                f11 = A12[xm, y, nz - 1]
+                f12 = A11[xp, y, 1]
+                f13 = A14[xm, y, 1]
+                f14 = A13[xp, y, nz - 1]
+                f15 = A16[x, ym, nz - 1]
+                f16 = A15[x, yp, 1]
+                f17 = A18[x, ym, 1]
+                f18 = A17[x, yp, nz - 1]
+                b = B[x, y, k]
+                if b > 0.0:
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                    fout[0, x, y, k] = gx
+                    fout[1, x, y, k] = gy
+                    fout[2, x, y, k] = gz
+                else:
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, k] = q0
+                A1[xp, y, k] = q1
+                A2[xm, y, k] = q2
+                A3[x, yp, k] = q3
+                A4[x, ym, k] = q4
+                A5[x, y, 1] = q5
+                A6[x, y, nz - 1] = q6
+                A7[xp, yp, k] = q7
+                A8[xm, ym, k] = q8
+                A9[xp, ym, k] = q9
+                A10[xm, yp, k] = q10
+                A11[xp, y, 1] = q11
+                A12[xm, y, nz - 1] = q12
+                A13[xp, y, nz - 1] = q13
+                A14[xm, y, 1] = q14
+                A15[x, yp, 1] = q15
+                A16[x, ym, nz - 1] = q16
+                A17[x, yp, nz - 1] = q17
+                A18[x, ym, 1] = q18
             for r in range(nruns[line]):
                 k0 = max(runs[line, r, 0], 1)
                 k1 = min(runs[line, r, 1], nz - 1)
                 if runs[line, r, 2] == 0:
                     for k in range(k0, k1):
-                        f0 = A0[x, y, k] + wsh * W0
-                        f1 = A2[xm, y, k] + wsh * W1
-                        f2 = A1[xp, y, k] + wsh * W1
-                        f3 = A4[x, ym, k] + wsh * W1
-                        f4 = A3[x, yp, k] + wsh * W1
-                        f5 = A6[x, y, k - 1] + wsh * W1
-                        f6 = A5[x, y, k + 1] + wsh * W1
-                        f7 = A8[xm, ym, k] + wsh * W2
-                        f8 = A7[xp, yp, k] + wsh * W2
-                        f9 = A10[xm, yp, k] + wsh * W2
-                        f10 = A9[xp, ym, k] + wsh * W2
-                        f11 = A12[xm, y, k - 1] + wsh * W2
-                        f12 = A11[xp, y, k + 1] + wsh * W2
-                        f13 = A14[xm, y, k + 1] + wsh * W2
-                        f14 = A13[xp, y, k - 1] + wsh * W2
-                        f15 = A16[x, ym, k - 1] + wsh * W2
-                        f16 = A15[x, yp, k + 1] + wsh * W2
-                        f17 = A18[x, ym, k + 1] + wsh * W2
-                        f18 = A17[x, yp, k - 1] + wsh * W2
-                        p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-                        A0[x, y, k] = p[0] - wsh * W0
-                        A1[xp, y, k] = p[1] - wsh * W1
-                        A2[xm, y, k] = p[2] - wsh * W1
-                        A3[x, yp, k] = p[3] - wsh * W1
-                        A4[x, ym, k] = p[4] - wsh * W1
-                        A5[x, y, k + 1] = p[5] - wsh * W1
-                        A6[x, y, k - 1] = p[6] - wsh * W1
-                        A7[xp, yp, k] = p[7] - wsh * W2
-                        A8[xm, ym, k] = p[8] - wsh * W2
-                        A9[xp, ym, k] = p[9] - wsh * W2
-                        A10[xm, yp, k] = p[10] - wsh * W2
-                        A11[xp, y, k + 1] = p[11] - wsh * W2
-                        A12[xm, y, k - 1] = p[12] - wsh * W2
-                        A13[xp, y, k - 1] = p[13] - wsh * W2
-                        A14[xm, y, k + 1] = p[14] - wsh * W2
-                        A15[x, yp, k + 1] = p[15] - wsh * W2
-                        A16[x, ym, k - 1] = p[16] - wsh * W2
-                        A17[x, yp, k - 1] = p[17] - wsh * W2
-                        A18[x, ym, k + 1] = p[18] - wsh * W2
+                        f0 = A0[x, y, k]
+                        f1 = A2[xm, y, k]
+                        f2 = A1[xp, y, k]
+                        f3 = A4[x, ym, k]
+                        f4 = A3[x, yp, k]
+                        f5 = A6[x, y, k - 1]
+                        f6 = A5[x, y, k + 1]
+                        f7 = A8[xm, ym, k]
+                        f8 = A7[xp, yp, k]
+                        f9 = A10[xm, yp, k]
+                        f10 = A9[xp, ym, k]
+                        f11 = A12[xm, y, k - 1]
+                        f12 = A11[xp, y, k + 1]
+                        f13 = A14[xm, y, k + 1]
+                        f14 = A13[xp, y, k - 1]
+                        f15 = A16[x, ym, k - 1]
+                        f16 = A15[x, yp, k + 1]
+                        f17 = A18[x, ym, k + 1]
+                        f18 = A17[x, yp, k - 1]
+                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                        A0[x, y, k] = q0
+                        A1[xp, y, k] = q1
+                        A2[xm, y, k] = q2
+                        A3[x, yp, k] = q3
+                        A4[x, ym, k] = q4
+                        A5[x, y, k + 1] = q5
+                        A6[x, y, k - 1] = q6
+                        A7[xp, yp, k] = q7
+                        A8[xm, ym, k] = q8
+                        A9[xp, ym, k] = q9
+                        A10[xm, yp, k] = q10
+                        A11[xp, y, k + 1] = q11
+                        A12[xm, y, k - 1] = q12
+                        A13[xp, y, k - 1] = q13
+                        A14[xm, y, k + 1] = q14
+                        A15[x, yp, k + 1] = q15
+                        A16[x, ym, k - 1] = q16
+                        A17[x, yp, k - 1] = q17
+                        A18[x, ym, k + 1] = q18
                 else:
                     for k in range(k0, k1):
-                        f0 = A0[x, y, k] + wsh * W0
-                        f1 = A2[xm, y, k] + wsh * W1
-                        f2 = A1[xp, y, k] + wsh * W1
-                        f3 = A4[x, ym, k] + wsh * W1
-                        f4 = A3[x, yp, k] + wsh * W1
-                        f5 = A6[x, y, k - 1] + wsh * W1
-                        f6 = A5[x, y, k + 1] + wsh * W1
-                        f7 = A8[xm, ym, k] + wsh * W2
-                        f8 = A7[xp, yp, k] + wsh * W2
-                        f9 = A10[xm, yp, k] + wsh * W2
-                        f10 = A9[xp, ym, k] + wsh * W2
-                        f11 = A12[xm, y, k - 1] + wsh * W2
-                        f12 = A11[xp, y, k + 1] + wsh * W2
-                        f13 = A14[xm, y, k + 1] + wsh * W2
-                        f14 = A13[xp, y, k - 1] + wsh * W2
-                        f15 = A16[x, ym, k - 1] + wsh * W2
-                        f16 = A15[x, yp, k + 1] + wsh * W2
-                        f17 = A18[x, ym, k + 1] + wsh * W2
-                        f18 = A17[x, yp, k - 1] + wsh * W2
-                        p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, B[x, y, k], us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
+                        f0 = A0[x, y, k]
+                        f1 = A2[xm, y, k]
+                        f2 = A1[xp, y, k]
+                        f3 = A4[x, ym, k]
+                        f4 = A3[x, yp, k]
+                        f5 = A6[x, y, k - 1]
+                        f6 = A5[x, y, k + 1]
+                        f7 = A8[xm, ym, k]
+                        f8 = A7[xp, yp, k]
+                        f9 = A10[xm, yp, k]
+                        f10 = A9[xp, ym, k]
+                        f11 = A12[xm, y, k - 1]
+                        f12 = A11[xp, y, k + 1]
+                        f13 = A14[xm, y, k + 1]
+                        f14 = A13[xp, y, k - 1]
+                        f15 = A16[x, ym, k - 1]
+                        f16 = A15[x, yp, k + 1]
+                        f17 = A18[x, ym, k + 1]
+                        f18 = A17[x, yp, k - 1]
+                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, B[x, y, k], us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
                         fout[0, x, y, k] = gx
                         fout[1, x, y, k] = gy
                         fout[2, x, y, k] = gz
-                        A0[x, y, k] = p[0] - wsh * W0
-                        A1[xp, y, k] = p[1] - wsh * W1
-                        A2[xm, y, k] = p[2] - wsh * W1
-                        A3[x, yp, k] = p[3] - wsh * W1
-                        A4[x, ym, k] = p[4] - wsh * W1
-                        A5[x, y, k + 1] = p[5] - wsh * W1
-                        A6[x, y, k - 1] = p[6] - wsh * W1
-                        A7[xp, yp, k] = p[7] - wsh * W2
-                        A8[xm, ym, k] = p[8] - wsh * W2
-                        A9[xp, ym, k] = p[9] - wsh * W2
-                        A10[xm, yp, k] = p[10] - wsh * W2
-                        A11[xp, y, k + 1] = p[11] - wsh * W2
-                        A12[xm, y, k - 1] = p[12] - wsh * W2
-                        A13[xp, y, k - 1] = p[13] - wsh * W2
-                        A14[xm, y, k + 1] = p[14] - wsh * W2
-                        A15[x, yp, k + 1] = p[15] - wsh * W2
-                        A16[x, ym, k - 1] = p[16] - wsh * W2
-                        A17[x, yp, k - 1] = p[17] - wsh * W2
-                        A18[x, ym, k + 1] = p[18] - wsh * W2
+                        A0[x, y, k] = q0
+                        A1[xp, y, k] = q1
+                        A2[xm, y, k] = q2
+                        A3[x, yp, k] = q3
+                        A4[x, ym, k] = q4
+                        A5[x, y, k + 1] = q5
+                        A6[x, y, k - 1] = q6
+                        A7[xp, yp, k] = q7
+                        A8[xm, ym, k] = q8
+                        A9[xp, ym, k] = q9
+                        A10[xm, yp, k] = q10
+                        A11[xp, y, k + 1] = q11
+                        A12[xm, y, k - 1] = q12
+                        A13[xp, y, k - 1] = q13
+                        A14[xm, y, k + 1] = q14
+                        A15[x, yp, k + 1] = q15
+                        A16[x, ym, k - 1] = q16
+                        A17[x, yp, k - 1] = q17
+                        A18[x, ym, k + 1] = q18
             k = nz - 1
-            f0 = A0[x, y, k] + wsh * W0
-            f1 = A2[xm, y, k] + wsh * W1
-            f2 = A1[xp, y, k] + wsh * W1
-            f3 = A4[x, ym, k] + wsh * W1
-            f4 = A3[x, yp, k] + wsh * W1
-            f5 = A6[x, y, k - 1] + wsh * W1
-            f6 = A5[x, y, 0] + wsh * W1
-            f7 = A8[xm, ym, k] + wsh * W2
-            f8 = A7[xp, yp, k] + wsh * W2
-            f9 = A10[xm, yp, k] + wsh * W2
-            f10 = A9[xp, ym, k] + wsh * W2
-            f11 = A12[xm, y, k - 1] + wsh * W2
-            f12 = A11[xp, y, 0] + wsh * W2
-            f13 = A14[xm, y, 0] + wsh * W2
-            f14 = A13[xp, y, k - 1] + wsh * W2
-            f15 = A16[x, ym, k - 1] + wsh * W2
-            f16 = A15[x, yp, 0] + wsh * W2
-            f17 = A18[x, ym, 0] + wsh * W2
-            f18 = A17[x, yp, k - 1] + wsh * W2
-            b = B[x, y, k]
-            if b > 0.0:
-                p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
-                fout[0, x, y, k] = gx
-                fout[1, x, y, k] = gy
-                fout[2, x, y, k] = gz
-            else:
-                p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-            A0[x, y, k] = p[0] - wsh * W0
-            A1[xp, y, k] = p[1] - wsh * W1
-            A2[xm, y, k] = p[2] - wsh * W1
-            A3[x, yp, k] = p[3] - wsh * W1
-            A4[x, ym, k] = p[4] - wsh * W1
-            A5[x, y, 0] = p[5] - wsh * W1
-            A6[x, y, k - 1] = p[6] - wsh * W1
-            A7[xp, yp, k] = p[7] - wsh * W2
-            A8[xm, ym, k] = p[8] - wsh * W2
-            A9[xp, ym, k] = p[9] - wsh * W2
-            A10[xm, yp, k] = p[10] - wsh * W2
-            A11[xp, y, 0] = p[11] - wsh * W2
-            A12[xm, y, k - 1] = p[12] - wsh * W2
-            A13[xp, y, k - 1] = p[13] - wsh * W2
-            A14[xm, y, 0] = p[14] - wsh * W2
-            A15[x, yp, 0] = p[15] - wsh * W2
-            A16[x, ym, k - 1] = p[16] - wsh * W2
-            A17[x, yp, k - 1] = p[17] - wsh * W2
-            A18[x, ym, 0] = p[18] - wsh * W2
-        elif (fl & 2) == 0:
-            k = 0
-            f0 = A0[x, y, k] + wsh * W0
-            f1 = A2[xm, y, k] + wsh * W1
-            f2 = A1[xp, y, k] + wsh * W1
-            f3 = A4[x, ym, k] + wsh * W1
-            f4 = A3[x, yp, k] + wsh * W1
-            f5 = A6[x, y, nz - 1] + wsh * W1
-            f6 = A5[x, y, 1] + wsh * W1
-            f7 = A8[xm, ym, k] + wsh * W2
-            f8 = A7[xp, yp, k] + wsh * W2
-            f9 = A10[xm, yp, k] + wsh * W2
-            f10 = A9[xp, ym, k] + wsh * W2
-            f11 = A12[xm, y, nz - 1] + wsh * W2
-            f12 = A11[xp, y, 1] + wsh * W2
-            f13 = A14[xm, y, 1] + wsh * W2
-            f14 = A13[xp, y, nz - 1] + wsh * W2
-            f15 = A16[x, ym, nz - 1] + wsh * W2
-            f16 = A15[x, yp, 1] + wsh * W2
-            f17 = A18[x, ym, 1] + wsh * W2
-            f18 = A17[x, yp, nz - 1] + wsh * W2
-            b = B[x, y, k]
-            if b > 0.0:
-                p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
-                fout[0, x, y, k] = gx
-                fout[1, x, y, k] = gy
-                fout[2, x, y, k] = gz
-            else:
-                p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-            A0[x, y, k] = p[0] - wsh * W0
-            A1[xp, y, k] = p[1] - wsh * W1
-            A2[xm, y, k] = p[2] - wsh * W1
-            A3[x, yp, k] = p[3] - wsh * W1
-            A4[x, ym, k] = p[4] - wsh * W1
-            A5[x, y, 1] = p[5] - wsh * W1
-            A6[x, y, nz - 1] = p[6] - wsh * W1
-            A7[xp, yp, k] = p[7] - wsh * W2
-            A8[xm, ym, k] = p[8] - wsh * W2
-            A9[xp, ym, k] = p[9] - wsh * W2
-            A10[xm, yp, k] = p[10] - wsh * W2
-            A11[xp, y, 1] = p[11] - wsh * W2
-            A12[xm, y, nz - 1] = p[12] - wsh * W2
-            A13[xp, y, nz - 1] = p[13] - wsh * W2
-            A14[xm, y, 1] = p[14] - wsh * W2
-            A15[x, yp, 1] = p[15] - wsh * W2
-            A16[x, ym, nz - 1] = p[16] - wsh * W2
-            A17[x, yp, nz - 1] = p[17] - wsh * W2
-            A18[x, ym, 1] = p[18] - wsh * W2
-            nb = 1 + ((nz - 2) // UNROLL) * UNROLL
-            for kb in range(1, nb, UNROLL):
-                f0_0 = A0[x, y, kb + 0] + wsh * W0
-                f1_0 = A2[xm, y, kb + 0] + wsh * W1
-                f2_0 = A1[xp, y, kb + 0] + wsh * W1
-                f3_0 = A4[x, ym, kb + 0] + wsh * W1
-                f4_0 = A3[x, yp, kb + 0] + wsh * W1
-                f5_0 = A6[x, y, kb + -1] + wsh * W1
-                f6_0 = A5[x, y, kb + 1] + wsh * W1
-                f7_0 = A8[xm, ym, kb + 0] + wsh * W2
-                f8_0 = A7[xp, yp, kb + 0] + wsh * W2
-                f9_0 = A10[xm, yp, kb + 0] + wsh * W2
-                f10_0 = A9[xp, ym, kb + 0] + wsh * W2
-                f11_0 = A12[xm, y, kb + -1] + wsh * W2
-                f12_0 = A11[xp, y, kb + 1] + wsh * W2
-                f13_0 = A14[xm, y, kb + 1] + wsh * W2
-                f14_0 = A13[xp, y, kb + -1] + wsh * W2
-                f15_0 = A16[x, ym, kb + -1] + wsh * W2
-                f16_0 = A15[x, yp, kb + 1] + wsh * W2
-                f17_0 = A18[x, ym, kb + 1] + wsh * W2
-                f18_0 = A17[x, yp, kb + -1] + wsh * W2
-                if B[x, y, kb + 0] > 0.0:
-                    b_0 = B[x, y, kb + 0]
-                    if b_0 > 0.0:
-                        p_0, gx, gy, gz = node_psm((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, b_0, us[0, x, y, kb + 0], us[1, x, y, kb + 0], us[2, x, y, kb + 0], superpose)
-                        fout[0, x, y, kb + 0] = gx
-                        fout[1, x, y, kb + 0] = gy
-                        fout[2, x, y, kb + 0] = gz
-                    else:
-                        p_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm)
-                else:
-                    p_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, kb + 0] = p_0[0] - wsh * W0
-                A1[xp, y, kb + 0] = p_0[1] - wsh * W1
-                A2[xm, y, kb + 0] = p_0[2] - wsh * W1
-                A3[x, yp, kb + 0] = p_0[3] - wsh * W1
-                A4[x, ym, kb + 0] = p_0[4] - wsh * W1
-                A5[x, y, kb + 1] = p_0[5] - wsh * W1
-                A6[x, y, kb + -1] = p_0[6] - wsh * W1
-                A7[xp, yp, kb + 0] = p_0[7] - wsh * W2
-                A8[xm, ym, kb + 0] = p_0[8] - wsh * W2
-                A9[xp, ym, kb + 0] = p_0[9] - wsh * W2
-                A10[xm, yp, kb + 0] = p_0[10] - wsh * W2
-                A11[xp, y, kb + 1] = p_0[11] - wsh * W2
-                A12[xm, y, kb + -1] = p_0[12] - wsh * W2
-                A13[xp, y, kb + -1] = p_0[13] - wsh * W2
-                A14[xm, y, kb + 1] = p_0[14] - wsh * W2
-                A15[x, yp, kb + 1] = p_0[15] - wsh * W2
-                A16[x, ym, kb + -1] = p_0[16] - wsh * W2
-                A17[x, yp, kb + -1] = p_0[17] - wsh * W2
-                A18[x, ym, kb + 1] = p_0[18] - wsh * W2
-            for k in range(nb, nz - 1):
-                f0 = A0[x, y, k] + wsh * W0
-                f1 = A2[xm, y, k] + wsh * W1
-                f2 = A1[xp, y, k] + wsh * W1
-                f3 = A4[x, ym, k] + wsh * W1
-                f4 = A3[x, yp, k] + wsh * W1
-                f5 = A6[x, y, k - 1] + wsh * W1
-                f6 = A5[x, y, k + 1] + wsh * W1
-                f7 = A8[xm, ym, k] + wsh * W2
-                f8 = A7[xp, yp, k] + wsh * W2
-                f9 = A10[xm, yp, k] + wsh * W2
-                f10 = A9[xp, ym, k] + wsh * W2
-                f11 = A12[xm, y, k - 1] + wsh * W2
-                f12 = A11[xp, y, k + 1] + wsh * W2
-                f13 = A14[xm, y, k + 1] + wsh * W2
-                f14 = A13[xp, y, k - 1] + wsh * W2
-                f15 = A16[x, ym, k - 1] + wsh * W2
-                f16 = A15[x, yp, k + 1] + wsh * W2
-                f17 = A18[x, ym, k + 1] + wsh * W2
-                f18 = A17[x, yp, k - 1] + wsh * W2
+            if solid[x, y, nz - 1] == 0:
+                f0 = A0[x, y, k]
+                f1 = A2[xm, y, k]
+                f2 = A1[xp, y, k]
+                f3 = A4[x, ym, k]
+                f4 = A3[x, yp, k]
+                f5 = A6[x, y, k - 1]
+                f6 = A5[x, y, 0]
+                f7 = A8[xm, ym, k]
+                f8 = A7[xp, yp, k]
+                f9 = A10[xm, yp, k]
+                f10 = A9[xp, ym, k]
+                f11 = A12[xm, y, k - 1]
+                f12 = A11[xp, y, 0]
+                f13 = A14[xm, y, 0]
+                f14 = A13[xp, y, k - 1]
+                f15 = A16[x, ym, k - 1]
+                f16 = A15[x, yp, 0]
+                f17 = A18[x, ym, 0]
+                f18 = A17[x, yp, k - 1]
                 b = B[x, y, k]
                 if b > 0.0:
-                    p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, k] = p[0] - wsh * W0
-                A1[xp, y, k] = p[1] - wsh * W1
-                A2[xm, y, k] = p[2] - wsh * W1
-                A3[x, yp, k] = p[3] - wsh * W1
-                A4[x, ym, k] = p[4] - wsh * W1
-                A5[x, y, k + 1] = p[5] - wsh * W1
-                A6[x, y, k - 1] = p[6] - wsh * W1
-                A7[xp, yp, k] = p[7] - wsh * W2
-                A8[xm, ym, k] = p[8] - wsh * W2
-                A9[xp, ym, k] = p[9] - wsh * W2
-                A10[xm, yp, k] = p[10] - wsh * W2
-                A11[xp, y, k + 1] = p[11] - wsh * W2
-                A12[xm, y, k - 1] = p[12] - wsh * W2
-                A13[xp, y, k - 1] = p[13] - wsh * W2
-                A14[xm, y, k + 1] = p[14] - wsh * W2
-                A15[x, yp, k + 1] = p[15] - wsh * W2
-                A16[x, ym, k - 1] = p[16] - wsh * W2
-                A17[x, yp, k - 1] = p[17] - wsh * W2
-                A18[x, ym, k + 1] = p[18] - wsh * W2
-            k = nz - 1
-            f0 = A0[x, y, k] + wsh * W0
-            f1 = A2[xm, y, k] + wsh * W1
-            f2 = A1[xp, y, k] + wsh * W1
-            f3 = A4[x, ym, k] + wsh * W1
-            f4 = A3[x, yp, k] + wsh * W1
-            f5 = A6[x, y, k - 1] + wsh * W1
-            f6 = A5[x, y, 0] + wsh * W1
-            f7 = A8[xm, ym, k] + wsh * W2
-            f8 = A7[xp, yp, k] + wsh * W2
-            f9 = A10[xm, yp, k] + wsh * W2
-            f10 = A9[xp, ym, k] + wsh * W2
-            f11 = A12[xm, y, k - 1] + wsh * W2
-            f12 = A11[xp, y, 0] + wsh * W2
-            f13 = A14[xm, y, 0] + wsh * W2
-            f14 = A13[xp, y, k - 1] + wsh * W2
-            f15 = A16[x, ym, k - 1] + wsh * W2
-            f16 = A15[x, yp, 0] + wsh * W2
-            f17 = A18[x, ym, 0] + wsh * W2
-            f18 = A17[x, yp, k - 1] + wsh * W2
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, k] = q0
+                A1[xp, y, k] = q1
+                A2[xm, y, k] = q2
+                A3[x, yp, k] = q3
+                A4[x, ym, k] = q4
+                A5[x, y, 0] = q5
+                A6[x, y, k - 1] = q6
+                A7[xp, yp, k] = q7
+                A8[xm, ym, k] = q8
+                A9[xp, ym, k] = q9
+                A10[xm, yp, k] = q10
+                A11[xp, y, 0] = q11
+                A12[xm, y, k - 1] = q12
+                A13[xp, y, k - 1] = q13
+                A14[xm, y, 0] = q14
+                A15[x, yp, 0] = q15
+                A16[x, ym, k - 1] = q16
+                A17[x, yp, k - 1] = q17
+                A18[x, ym, 0] = q18
+        elif (fl & 1) == 0:
+            k = 0
+            f0 = A0[x, y, k]
+            f1 = A2[xm, y, k]
+            f2 = A1[xp, y, k]
+            f3 = A4[x, ym, k]
+            f4 = A3[x, yp, k]
+            f5 = A6[x, y, nz - 1]
+            f6 = A5[x, y, 1]
+            f7 = A8[xm, ym, k]
+            f8 = A7[xp, yp, k]
+            f9 = A10[xm, yp, k]
+            f10 = A9[xp, ym, k]
+            f11 = A12[xm, y, nz - 1]
+            f12 = A11[xp, y, 1]
+            f13 = A14[xm, y, 1]
+            f14 = A13[xp, y, nz - 1]
+            f15 = A16[x, ym, nz - 1]
+            f16 = A15[x, yp, 1]
+            f17 = A18[x, ym, 1]
+            f18 = A17[x, yp, nz - 1]
             b = B[x, y, k]
             if b > 0.0:
-                p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
                 fout[0, x, y, k] = gx
                 fout[1, x, y, k] = gy
                 fout[2, x, y, k] = gz
             else:
-                p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-            A0[x, y, k] = p[0] - wsh * W0
-            A1[xp, y, k] = p[1] - wsh * W1
-            A2[xm, y, k] = p[2] - wsh * W1
-            A3[x, yp, k] = p[3] - wsh * W1
-            A4[x, ym, k] = p[4] - wsh * W1
-            A5[x, y, 0] = p[5] - wsh * W1
-            A6[x, y, k - 1] = p[6] - wsh * W1
-            A7[xp, yp, k] = p[7] - wsh * W2
-            A8[xm, ym, k] = p[8] - wsh * W2
-            A9[xp, ym, k] = p[9] - wsh * W2
-            A10[xm, yp, k] = p[10] - wsh * W2
-            A11[xp, y, 0] = p[11] - wsh * W2
-            A12[xm, y, k - 1] = p[12] - wsh * W2
-            A13[xp, y, k - 1] = p[13] - wsh * W2
-            A14[xm, y, 0] = p[14] - wsh * W2
-            A15[x, yp, 0] = p[15] - wsh * W2
-            A16[x, ym, k - 1] = p[16] - wsh * W2
-            A17[x, yp, k - 1] = p[17] - wsh * W2
-            A18[x, ym, 0] = p[18] - wsh * W2
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+            A0[x, y, k] = q0
+            A1[xp, y, k] = q1
+            A2[xm, y, k] = q2
+            A3[x, yp, k] = q3
+            A4[x, ym, k] = q4
+            A5[x, y, 1] = q5
+            A6[x, y, nz - 1] = q6
+            A7[xp, yp, k] = q7
+            A8[xm, ym, k] = q8
+            A9[xp, ym, k] = q9
+            A10[xm, yp, k] = q10
+            A11[xp, y, 1] = q11
+            A12[xm, y, nz - 1] = q12
+            A13[xp, y, nz - 1] = q13
+            A14[xm, y, 1] = q14
+            A15[x, yp, 1] = q15
+            A16[x, ym, nz - 1] = q16
+            A17[x, yp, nz - 1] = q17
+            A18[x, ym, 1] = q18
+            nb = 1 + ((nz - 2) // UNROLL) * UNROLL
+            for kb in range(1, nb, UNROLL):
+                f0_0 = A0[x, y, kb + 0]
+                f1_0 = A2[xm, y, kb + 0]
+                f2_0 = A1[xp, y, kb + 0]
+                f3_0 = A4[x, ym, kb + 0]
+                f4_0 = A3[x, yp, kb + 0]
+                f5_0 = A6[x, y, kb + -1]
+                f6_0 = A5[x, y, kb + 1]
+                f7_0 = A8[xm, ym, kb + 0]
+                f8_0 = A7[xp, yp, kb + 0]
+                f9_0 = A10[xm, yp, kb + 0]
+                f10_0 = A9[xp, ym, kb + 0]
+                f11_0 = A12[xm, y, kb + -1]
+                f12_0 = A11[xp, y, kb + 1]
+                f13_0 = A14[xm, y, kb + 1]
+                f14_0 = A13[xp, y, kb + -1]
+                f15_0 = A16[x, ym, kb + -1]
+                f16_0 = A15[x, yp, kb + 1]
+                f17_0 = A18[x, ym, kb + 1]
+                f18_0 = A17[x, yp, kb + -1]
+                if B[x, y, kb + 0] > 0.0:
+                    b_0 = B[x, y, kb + 0]
+                    if b_0 > 0.0:
+                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0, gx, gy, gz = node_psm((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, b_0, us[0, x, y, kb + 0], us[1, x, y, kb + 0], us[2, x, y, kb + 0], superpose, wsh)
+                        fout[0, x, y, kb + 0] = gx
+                        fout[1, x, y, kb + 0] = gy
+                        fout[2, x, y, kb + 0] = gz
+                    else:
+                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                else:
+                    q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, kb + 0] = q0_0
+                A1[xp, y, kb + 0] = q1_0
+                A2[xm, y, kb + 0] = q2_0
+                A3[x, yp, kb + 0] = q3_0
+                A4[x, ym, kb + 0] = q4_0
+                A5[x, y, kb + 1] = q5_0
+                A6[x, y, kb + -1] = q6_0
+                A7[xp, yp, kb + 0] = q7_0
+                A8[xm, ym, kb + 0] = q8_0
+                A9[xp, ym, kb + 0] = q9_0
+                A10[xm, yp, kb + 0] = q10_0
+                A11[xp, y, kb + 1] = q11_0
+                A12[xm, y, kb + -1] = q12_0
+                A13[xp, y, kb + -1] = q13_0
+                A14[xm, y, kb + 1] = q14_0
+                A15[x, yp, kb + 1] = q15_0
+                A16[x, ym, kb + -1] = q16_0
+                A17[x, yp, kb + -1] = q17_0
+                A18[x, ym, kb + 1] = q18_0
+            for k in range(nb, nz - 1):
+                f0 = A0[x, y, k]
+                f1 = A2[xm, y, k]
+                f2 = A1[xp, y, k]
+                f3 = A4[x, ym, k]
+                f4 = A3[x, yp, k]
+                f5 = A6[x, y, k - 1]
+                f6 = A5[x, y, k + 1]
+                f7 = A8[xm, ym, k]
+                f8 = A7[xp, yp, k]
+                f9 = A10[xm, yp, k]
+                f10 = A9[xp, ym, k]
+                f11 = A12[xm, y, k - 1]
+                f12 = A11[xp, y, k + 1]
+                f13 = A14[xm, y, k + 1]
+                f14 = A13[xp, y, k - 1]
+                f15 = A16[x, ym, k - 1]
+                f16 = A15[x, yp, k + 1]
+                f17 = A18[x, ym, k + 1]
+                f18 = A17[x, yp, k - 1]
+                b = B[x, y, k]
+                if b > 0.0:
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                    fout[0, x, y, k] = gx
+                    fout[1, x, y, k] = gy
+                    fout[2, x, y, k] = gz
+                else:
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, k] = q0
+                A1[xp, y, k] = q1
+                A2[xm, y, k] = q2
+                A3[x, yp, k] = q3
+                A4[x, ym, k] = q4
+                A5[x, y, k + 1] = q5
+                A6[x, y, k - 1] = q6
+                A7[xp, yp, k] = q7
+                A8[xm, ym, k] = q8
+                A9[xp, ym, k] = q9
+                A10[xm, yp, k] = q10
+                A11[xp, y, k + 1] = q11
+                A12[xm, y, k - 1] = q12
+                A13[xp, y, k - 1] = q13
+                A14[xm, y, k + 1] = q14
+                A15[x, yp, k + 1] = q15
+                A16[x, ym, k - 1] = q16
+                A17[x, yp, k - 1] = q17
+                A18[x, ym, k + 1] = q18
+            k = nz - 1
+            f0 = A0[x, y, k]
+            f1 = A2[xm, y, k]
+            f2 = A1[xp, y, k]
+            f3 = A4[x, ym, k]
+            f4 = A3[x, yp, k]
+            f5 = A6[x, y, k - 1]
+            f6 = A5[x, y, 0]
+            f7 = A8[xm, ym, k]
+            f8 = A7[xp, yp, k]
+            f9 = A10[xm, yp, k]
+            f10 = A9[xp, ym, k]
+            f11 = A12[xm, y, k - 1]
+            f12 = A11[xp, y, 0]
+            f13 = A14[xm, y, 0]
+            f14 = A13[xp, y, k - 1]
+            f15 = A16[x, ym, k - 1]
+            f16 = A15[x, yp, 0]
+            f17 = A18[x, ym, 0]
+            f18 = A17[x, yp, k - 1]
+            b = B[x, y, k]
+            if b > 0.0:
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                fout[0, x, y, k] = gx
+                fout[1, x, y, k] = gy
+                fout[2, x, y, k] = gz
+            else:
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+            A0[x, y, k] = q0
+            A1[xp, y, k] = q1
+            A2[xm, y, k] = q2
+            A3[x, yp, k] = q3
+            A4[x, ym, k] = q4
+            A5[x, y, 0] = q5
+            A6[x, y, k - 1] = q6
+            A7[xp, yp, k] = q7
+            A8[xm, ym, k] = q8
+            A9[xp, ym, k] = q9
+            A10[xm, yp, k] = q10
+            A11[xp, y, 0] = q11
+            A12[xm, y, k - 1] = q12
+            A13[xp, y, k - 1] = q13
+            A14[xm, y, 0] = q14
+            A15[x, yp, 0] = q15
+            A16[x, ym, k - 1] = q16
+            A17[x, yp, k - 1] = q17
+            A18[x, ym, 0] = q18
         else:
             for k in range(nz):
                 if solid[x, y, k]:
                     continue
                 km = k - 1 if k > 0 else nz - 1
                 kp = k + 1 if k < nz - 1 else 0
-                f0 = A0[x, y, k] + wsh * W0
-                if solid[xm, y, k]:
-                    f1 = A1[x, y, k] + wsh * W1
-                else:
-                    f1 = A2[xm, y, k] + wsh * W1
-                if solid[xp, y, k]:
-                    f2 = A2[x, y, k] + wsh * W1
-                else:
-                    f2 = A1[xp, y, k] + wsh * W1
-                if solid[x, ym, k]:
-                    f3 = A3[x, y, k] + wsh * W1
-                else:
-                    f3 = A4[x, ym, k] + wsh * W1
-                if solid[x, yp, k]:
-                    f4 = A4[x, y, k] + wsh * W1
-                else:
-                    f4 = A3[x, yp, k] + wsh * W1
-                if solid[x, y, km]:
-                    f5 = A5[x, y, k] + wsh * W1
-                else:
-                    f5 = A6[x, y, km] + wsh * W1
-                if solid[x, y, kp]:
-                    f6 = A6[x, y, k] + wsh * W1
-                else:
-                    f6 = A5[x, y, kp] + wsh * W1
-                if solid[xm, ym, k]:
-                    f7 = A7[x, y, k] + wsh * W2
-                else:
-                    f7 = A8[xm, ym, k] + wsh * W2
-                if solid[xp, yp, k]:
-                    f8 = A8[x, y, k] + wsh * W2
-                else:
-                    f8 = A7[xp, yp, k] + wsh * W2
-                if solid[xm, yp, k]:
-                    f9 = A9[x, y, k] + wsh * W2
-                else:
-                    f9 = A10[xm, yp, k] + wsh * W2
-                if solid[xp, ym, k]:
-                    f10 = A10[x, y, k] + wsh * W2
-                else:
-                    f10 = A9[xp, ym, k] + wsh * W2
-                if solid[xm, y, km]:
-                    f11 = A11[x, y, k] + wsh * W2
-                else:
-                    f11 = A12[xm, y, km] + wsh * W2
-                if solid[xp, y, kp]:
-                    f12 = A12[x, y, k] + wsh * W2
-                else:
-                    f12 = A11[xp, y, kp] + wsh * W2
-                if solid[xm, y, kp]:
-                    f13 = A13[x, y, k] + wsh * W2
-                else:
-                    f13 = A14[xm, y, kp] + wsh * W2
-                if solid[xp, y, km]:
-                    f14 = A14[x, y, k] + wsh * W2
-                else:
-                    f14 = A13[xp, y, km] + wsh * W2
-                if solid[x, ym, km]:
-                    f15 = A15[x, y, k] + wsh * W2
-                else:
-                    f15 = A16[x, ym, km] + wsh * W2
-                if solid[x, yp, kp]:
-                    f16 = A16[x, y, k] + wsh * W2
-                else:
-                    f16 = A15[x, yp, kp] + wsh * W2
-                if solid[x, ym, kp]:
-                    f17 = A17[x, y, k] + wsh * W2
-                else:
-                    f17 = A18[x, ym, kp] + wsh * W2
-                if solid[x, yp, km]:
-                    f18 = A18[x, y, k] + wsh * W2
-                else:
-                    f18 = A17[x, yp, km] + wsh * W2
+                f0 = A0[x, y, k]
+                f1 = A2[xm, y, k]
+                f2 = A1[xp, y, k]
+                f3 = A4[x, ym, k]
+                f4 = A3[x, yp, k]
+                f5 = A6[x, y, km]
+                f6 = A5[x, y, kp]
+                f7 = A8[xm, ym, k]
+                f8 = A7[xp, yp, k]
+                f9 = A10[xm, yp, k]
+                f10 = A9[xp, ym, k]
+                f11 = A12[xm, y, km]
+                f12 = A11[xp, y, kp]
+                f13 = A14[xm, y, kp]
+                f14 = A13[xp, y, km]
+                f15 = A16[x, ym, km]
+                f16 = A15[x, yp, kp]
+                f17 = A18[x, ym, kp]
+                f18 = A17[x, yp, km]
                 b = B[x, y, k]
                 if b > 0.0:
-                    p, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    p = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm)
-                A0[x, y, k] = p[0] - wsh * W0
-                if solid[xp, y, k]:
-                    A2[x, y, k] = p[1] - wsh * W1
-                else:
-                    A1[xp, y, k] = p[1] - wsh * W1
-                if solid[xm, y, k]:
-                    A1[x, y, k] = p[2] - wsh * W1
-                else:
-                    A2[xm, y, k] = p[2] - wsh * W1
-                if solid[x, yp, k]:
-                    A4[x, y, k] = p[3] - wsh * W1
-                else:
-                    A3[x, yp, k] = p[3] - wsh * W1
-                if solid[x, ym, k]:
-                    A3[x, y, k] = p[4] - wsh * W1
-                else:
-                    A4[x, ym, k] = p[4] - wsh * W1
-                if solid[x, y, kp]:
-                    A6[x, y, k] = p[5] - wsh * W1
-                else:
-                    A5[x, y, kp] = p[5] - wsh * W1
-                if solid[x, y, km]:
-                    A5[x, y, k] = p[6] - wsh * W1
-                else:
-                    A6[x, y, km] = p[6] - wsh * W1
-                if solid[xp, yp, k]:
-                    A8[x, y, k] = p[7] - wsh * W2
-                else:
-                    A7[xp, yp, k] = p[7] - wsh * W2
-                if solid[xm, ym, k]:
-                    A7[x, y, k] = p[8] - wsh * W2
-                else:
-                    A8[xm, ym, k] = p[8] - wsh * W2
-                if solid[xp, ym, k]:
-                    A10[x, y, k] = p[9] - wsh * W2
-                else:
-                    A9[xp, ym, k] = p[9] - wsh * W2
-                if solid[xm, yp, k]:
-                    A9[x, y, k] = p[10] - wsh * W2
-                else:
-                    A10[xm, yp, k] = p[10] - wsh * W2
-                if solid[xp, y, kp]:
-                    A12[x, y, k] = p[11] - wsh * W2
-                else:
-                    A11[xp, y, kp] = p[11] - wsh * W2
-                if solid[xm, y, km]:
-                    A11[x, y, k] = p[12] - wsh * W2
-                else:
-                    A12[xm, y, km] = p[12] - wsh * W2
-                if solid[xp, y, km]:
-                    A14[x, y, k] = p[13] - wsh * W2
-                else:
-                    A13[xp, y, km] = p[13] - wsh * W2
-                if solid[xm, y, kp]:
-                    A13[x, y, k] = p[14] - wsh * W2
-                else:
-                    A14[xm, y, kp] = p[14] - wsh * W2
-                if solid[x, yp, kp]:
-                    A16[x, y, k] = p[15] - wsh * W2
-                else:
-                    A15[x, yp, kp] = p[15] - wsh * W2
-                if solid[x, ym, km]:
-                    A15[x, y, k] = p[16] - wsh * W2
-                else:
-                    A16[x, ym, km] = p[16] - wsh * W2
-                if solid[x, yp, km]:
-                    A18[x, y, k] = p[17] - wsh * W2
-                else:
-                    A17[x, yp, km] = p[17] - wsh * W2
-                if solid[x, ym, kp]:
-                    A17[x, y, k] = p[18] - wsh * W2
-                else:
-                    A18[x, ym, kp] = p[18] - wsh * W2
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                A0[x, y, k] = q0
+                A1[xp, y, k] = q1
+                A2[xm, y, k] = q2
+                A3[x, yp, k] = q3
+                A4[x, ym, k] = q4
+                A5[x, y, kp] = q5
+                A6[x, y, km] = q6
+                A7[xp, yp, k] = q7
+                A8[xm, ym, k] = q8
+                A9[xp, ym, k] = q9
+                A10[xm, yp, k] = q10
+                A11[xp, y, kp] = q11
+                A12[xm, y, km] = q12
+                A13[xp, y, km] = q13
+                A14[xm, y, kp] = q14
+                A15[x, yp, kp] = q15
+                A16[x, ym, km] = q16
+                A17[x, yp, km] = q17
+                A18[x, ym, kp] = q18
+
+
+@njit(cache=True, parallel=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+def ghost_copy(buf, dst, src):
+    """buf[dst[j]] = buf[src[j]] for every wall link j (flat indices into the population buffer);
+    dst and src are disjoint sets, so the copies are independent."""
+    for j in prange(dst.shape[0]):
+        buf[dst[j]] = buf[src[j]]

@@ -4,12 +4,14 @@
 NEBB (non-equilibrium bounce-back): Ω^s_i = f_ī − f^eq_ī(ρ, u) + f^eq_i(ρ, u_s) − f_i.
 Superposition: Ω^s_i = f^eq_i(ρ, u_s) − f_i + (1 − ω)(f_i − f^eq_i(ρ, u)).
 Both enter f⁺ = f + (1 − B)[Ω + S] + B Ω^s; the force on the solid is −B Σ_i Ω^s_i c_i.
-Lattice units.
+Lattice units. Any consistent shift of f, f^eq, f^eq_s (f_i − s w_i storage) leaves Ω^s unchanged.
 """
 from numba import njit
 
+from solver.lbm._typed import consts
 
-@njit(cache=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+
+@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def psm_nebb(f, feq, feqs):
     """19-tuple Ω^s_i of the NEBB solid operator; feq = f^eq(ρ,u), feqs = f^eq(ρ,u_s)."""
     f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
@@ -37,13 +39,14 @@ def psm_nebb(f, feq, feqs):
     return (q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18,)
 
 
-@njit(cache=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def psm_superposition(f, feq, feqs, omp):
     """19-tuple Ω^s_i of the superposition solid operator (Noble & Torczynski 1998)."""
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(omp)
     f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
     e0, e1, e2, e3, e4, e5, e6, e7, e8, e9, e10, e11, e12, e13, e14, e15, e16, e17, e18 = feq
     s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18 = feqs
-    a = 1.0 - omp
+    a = one - omp
     q0 = (s0 - f0) + a * (f0 - e0)
     q1 = (s1 - f1) + a * (f1 - e1)
     q2 = (s2 - f2) + a * (f2 - e2)
@@ -66,7 +69,7 @@ def psm_superposition(f, feq, feqs, omp):
     return (q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18,)
 
 
-@njit(cache=True, fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
+@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def momentum_of(q):
     """Σ_i q_i c_i of a 19-tuple q (lattice units)."""
     mx = (q[1] + q[7] + q[9] + q[11] + q[13]) - (q[2] + q[8] + q[10] + q[12] + q[14])
