@@ -147,3 +147,82 @@ def register(main: click.Group) -> None:
 
     for name, (module, help_text) in benchmarks.items():
         _bench_command(name, module, help_text)
+
+    @bench.command("accuracy")
+    @click.option("--quick", is_flag=True, help="Small subset: d/δx 6, 10; BGK τ 1, TRT τ 1.5; f64; LBM cases.")
+    @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
+    @click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
+                  help="Pareto plot (.png/.pdf/.svg); with --doc defaults to the page's name + .png.")
+    @click.option("--doc", "doc_path", type=click.Path(dir_okay=False), default=None,
+                  help="Write the generated page (docs/speed-vs-error.md).")
+    @click.option("--budget", "budget_path", type=click.Path(dir_okay=False), default=None,
+                  help="Write the tier error budgets (clogcampaign/data/fidelity_budget.json).")
+    @click.option("--errors-from", "errors_from", type=click.Path(dir_okay=False), default=None,
+                  help="Reuse the errors of an earlier --json; measure only the cost.")
+    @_errors
+    def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from):
+        """Error of the clogging-relevant verification cases vs cost (s/step, projected trial)."""
+        import datetime
+        import os
+        import subprocess
+        import numba
+        from analysis import accuracy_plots as ap
+        from solver.verification import accuracy as acc
+        if plot_path and Path(plot_path).suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise CampaignError("--plot", f"{plot_path}: suffix must be .png, .pdf or .svg")
+        old = None
+        if errors_from:
+            try:
+                old = json.loads(Path(errors_from).read_text())
+            except (OSError, ValueError) as exc:
+                raise CampaignError("--errors-from", f"{errors_from}: not a readable JSON file ({exc})")
+            need = {"case", "resolution", "collision", "tau", "precision", "error"}
+            if not (isinstance(old, list) and old and all(isinstance(r, dict) and need <= set(r) for r in old)):
+                raise CampaignError("--errors-from", f"{errors_from}: must be a non-empty list of records "
+                                                     f"with keys {', '.join(sorted(need))}")
+            configs = sorted({ap.config_key(r) for r in old})
+            cases = ap.cases_of(old)
+        else:
+            configs, cases = None, None
+        load0 = os.getloadavg()
+        records = acc.run_accuracy(cases=cases, quick=quick, errors_from=old, configs=configs,
+                                   progress=lambda s: click.echo(s, err=True))
+        load = os.getloadavg()
+        click.echo(ap.text_table(records))
+        if json_path:
+            Path(json_path).write_text(json.dumps(records, indent=1, default=float))
+        budgets = acc.tier_budgets(records)
+        if budget_path:
+            Path(budget_path).write_text(json.dumps(budgets, indent=1, default=float))
+        if plot_path and not doc_path:
+            ap.plot_pareto(records, budgets, plot_path)
+        if doc_path:
+            try:
+                commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                                        text=True, timeout=10).stdout.strip() or "?"
+                if subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "solver"],
+                                  capture_output=True, text=True, timeout=10).stdout.strip():
+                    commit += " + uncommitted solver changes"
+            except (OSError, subprocess.SubprocessError):
+                commit = "?"
+            try:
+                cpu = next((ln.split(":", 1)[1].strip() for ln in open("/proc/cpuinfo")
+                            if ln.startswith("model name")), "")
+            except OSError:
+                cpu = ""
+            threads_err = sorted({r["details"].get("numba_threads") for r in records
+                                  if isinstance(r.get("details"), dict) and "numba_threads" in r["details"]})
+            meta = {"command": "clog bench accuracy" + (" --quick" if quick else "")
+                    + (f" --errors-from {errors_from}" if errors_from else ""),
+                    "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+                    "commit": commit, "machine": f"{os.uname().sysname} {os.uname().machine} {cpu}".strip(),
+                    "cpu_count": os.cpu_count(),
+                    "numba_threads_errors": ", ".join(map(str, threads_err)) or "not recorded",
+                    "numba_threads_cost": numba.get_num_threads(),
+                    "loadavg_cost": "{:.2f} {:.2f} {:.2f} before, {:.2f} {:.2f} {:.2f} after the cost run "
+                                    "(1, 5, 15 min)".format(*load0, *load),
+                    "errors_source": f"reused from {errors_from}" if errors_from else "this run",
+                    "cost_steps": "median of 20 single timed coupled steps after 5 warm-up steps",
+                    "definitions": acc.DEFINITIONS}
+            ap.write_page(records, budgets, doc_path, meta, png_path=plot_path)
+            click.echo(f"page: {doc_path}")
