@@ -174,3 +174,53 @@ def test_psm_flags_set_externally_match_set_psm():
         assert np.array_equal(a.f[i], b.f[i])
     sel = a.B > 0
     assert np.array_equal(a.force[:, sel], b.force[:, sel])
+
+
+@pytest.mark.parametrize("superpose", [False, True])
+def test_fused_psm_node_equals_operator_composition(superpose):
+    """kernels.node_psm (pair-wise fused, shifted storage) = f + (1 − B)(Ω_TRT + S_Guo) + B Ω^s
+    composed from the per-equation functions on unshifted float64 values; force −B Σ Ω^s c."""
+    from solver.lbm import kernels
+    from solver.lbm.collision import moments, collide_trt
+    from solver.lbm.forcing import guo_source
+    from solver.lbm.psm_node import psm_nebb, psm_superposition, momentum_of
+    rng = np.random.default_rng(3)
+    omp, omm = 1 / 0.8, 1 / trt_tau_minus(0.8)
+    F = np.array([1e-5, -2e-5, 3e-5])
+    for _ in range(5):
+        f = W * (1.0 + 0.02 * rng.standard_normal(Q)) + 0.01 * W * (C @ rng.standard_normal(3))
+        b, us = rng.uniform(0.05, 1.0), 0.02 * rng.standard_normal(3)
+        rho, jx, jy, jz = moments(tuple(f))
+        u = (np.array([jx, jy, jz]) + 0.5 * F) / rho
+        feq = equilibrium(rho, *u)
+        o = np.array(collide_trt(tuple(f), feq, omp, omm))
+        s = np.array(guo_source(*u, *F, omp, omm))
+        feqs = equilibrium(rho, *us)
+        q = psm_superposition(tuple(f), feq, feqs, omp) if superpose else psm_nebb(tuple(f), feq, feqs)
+        ref = f + (1 - b) * (o + s) + b * np.array(q)
+        fref = -b * np.array(momentum_of(q))
+        for dt, wsh, tol in ((np.float64, 0.0, 1e-15), (np.float32, 1.0, 2e-8)):
+            T = np.dtype(dt).type
+            st = tuple(T(v) for v in f - wsh * W)
+            out = kernels.node_psm(st, *(T(v) for v in F), T(omp), T(omm), b, *us, superpose, T(wsh))
+            # computed in the storage type: float32 results are exact float32 values
+            assert all(float(T(v)) == v for v in out[:Q])
+            post = np.array(out[:Q], dtype=np.float64) + wsh * W
+            assert np.abs(post - ref).max() < tol, (dt, np.abs(post - ref).max())
+            assert np.abs(np.array(out[Q:], dtype=np.float64) - fref).max() < tol * 10, dt
+
+
+def test_skip_wall_nodes_off_gives_same_fluid():
+    """Updating the wall solid nodes like fluid (``skip_wall_nodes = False``, the timing switch)
+    changes nothing in the fluid: their writes land only in ghost cells the copies overwrite."""
+    g = geometry.test_cell(resolution=4)
+    out = []
+    for skip in (True, False):
+        fl = Fluid(g.shape, 0.8, collision="trt", body_force=1e-5, solid=g.solid)
+        fl.skip_wall_nodes = skip
+        fl.step(12)
+        rho, u = fl.fields()
+        out.append((rho[g.solid == 0], u[:, g.solid == 0], fl.wall_force()))
+    assert np.abs(out[0][0] - out[1][0]).max() < 1e-14
+    assert np.abs(out[0][1] - out[1][1]).max() < 1e-14 * max(np.abs(out[0][1]).max(), 1e-12) + 1e-18
+    assert np.allclose(out[0][2], out[1][2], rtol=1e-12, atol=0)

@@ -230,6 +230,49 @@ def gen_psm_node():
         minus = [f"q[{i}]" for i in range(Q) if C[i][a] == -1]
         mom.append(f"    {name} = (" + " + ".join(plus) + ") - (" + " + ".join(minus) + ")")
     mom.append("    return mx, my, mz")
+    z = ["    " + ", ".join(FS) + " = f",
+         "    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)",
+         "    s2 = 1.5 * (usx * usx + usy * usy + usz * usz)",
+         "    uf = ux * Fx + uy * Fy + uz * Fz",
+         "    ap = 1.0 - 0.5 * omp",
+         "    am = 1.0 - 0.5 * omm",
+         "    r0 = rs - rho * u2",
+         "    rd = rho * (u2 - s2)",
+         "    a = 1.0 - b",
+         "    d0 = omp * (f0 - W0 * r0) + 3.0 * W0 * ap * uf",
+         "    os0 = W0 * rd - ks * omp * (f0 - W0 * r0)",
+         "    q0 = f0 - a * d0 + b * os0"]
+    acc = {0: [], 1: [], 2: []}
+    for i in range(1, Q, 2):
+        j = OPP[i]
+        w = _w(i)
+        z.append(f"    cu = {_cu(i)}")
+        z.append(f"    cs = {_cu(i, 'usx', 'usy', 'usz')}")
+        z.append(f"    cf = {_cu(i, 'Fx', 'Fy', 'Fz')}")
+        z.append(f"    ep = {w} * (r0 + rho * 4.5 * cu * cu)")
+        z.append(f"    em = {w} * rho * 3.0 * cu")
+        z.append(f"    es = {w} * rho * 3.0 * cs")
+        z.append(f"    hp = 0.5 * (f{i} + f{j}) - ep")
+        z.append(f"    hm = 0.5 * (f{i} - f{j}) - em")
+        z.append(f"    dp = omp * hp - {w} * ap * (9.0 * cu * cf - 3.0 * uf)")
+        z.append(f"    dm = omm * hm - {w} * am * 3.0 * cf")
+        z.append(f"    sg = {w} * (4.5 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp")
+        z.append(f"    al = em + es - (f{i} - f{j})")
+        z.append(f"    al = al + ks * ((es - em) - omp * hm - al)")
+        z.append(f"    q{i} = f{i} - a * (dp + dm) + b * (sg + al)")
+        z.append(f"    q{j} = f{j} - a * (dp - dm) + b * (sg - al)")
+        for ax, name in enumerate(("mx", "my", "mz")):
+            if C[i][ax] != 0:
+                sign = "+" if C[i][ax] == 1 else "-"
+                if acc[ax]:
+                    z.append(f"    {name} = {name} {sign} al")
+                else:
+                    z.append(f"    {name} = {'' if sign == '+' else '-'}al")
+                acc[ax].append(i)
+    for name in ("mx", "my", "mz"):
+        z.append(f"    {name} = (b + b) * {name}")
+    z.append("    return " + _tuple([f"q{i}" for i in range(Q)] + ["-mx", "-my", "-mz"]))
+    z = _typed(z, "rho")
     return HEADER + '''"""PSM solid operators at one node (Noble & Torczynski 1998, Intl J. Mod. Phys. C 9, 1189).
 
 NEBB (non-equilibrium bounce-back): Ω^s_i = f_ī − f^eq_ī(ρ, u) + f^eq_i(ρ, u_s) − f_i.
@@ -257,7 +300,23 @@ def psm_superposition(f, feq, feqs, omp):
 @njit(cache=True)
 def momentum_of(q):
     """Σ_i q_i c_i of a 19-tuple q (lattice units)."""
-''' + "\n".join(mom) + "\n"
+''' + "\n".join(mom) + '''
+
+
+@njit(cache=True)
+def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, ks):
+    """PSM node update f⁺ = f + (1 − B)[Ω + S] + B Ω^s and the force −B Σ_i Ω^s_i c_i, pair-wise.
+
+    Noble & Torczynski (1998) with the TRT + Guo Ω + S of :func:`solver.lbm.collision.trt_guo_post`;
+    Ω^s = NEBB (``ks = 0``) or superposition (``ks = 1``), split into the parts even and odd in
+    c_i: with h^±_i = f^±_i − f^{eq±}_i and σ_i = f^{eq+}_i(u_s) − f^{eq+}_i(u) = w_i ρ[4.5((c_i·u_s)² −
+    (c_i·u)²) − 1.5(u_s² − u²)], NEBB Ω^s_{i,ī} = σ_i ± (f^{eq−}_i(u) + f^{eq−}_i(u_s) − (f_i − f_ī)) and
+    superposition Ω^s_{i,ī} = σ_i − ω⁺h^+_i ± (f^{eq−}_i(u_s) − f^{eq−}_i(u) − ω⁺h^−_i). Same value as
+    f + (1 − B)(collide_trt + guo_source) + B psm_nebb/psm_superposition (a test checks it) in
+    about a third of the operations. Shifted storage (f_i − s w_i, rs = ρ − s) as trt_guo_post.
+    Returns the 22-tuple (f⁺_0..f⁺_18, force x, y, z); lattice units.
+    """
+''' + "\n".join(z) + "\n"
 
 
 def _load_plain(dst, src):
@@ -365,7 +424,10 @@ in the line, 8 = every node of the line is wall solid (skipped). ``runs[line, r]
 kind)`` split a line with flag 1 or 4 into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0
 (kind 1) nodes, wall solid nodes left out, each a branch-free loop (``nruns = -1``: too many
 runs, per-node tests instead). Lines with neither flag take the branch-free path over the whole
-line. Wall solid nodes do no work; nodes with B = 0 do not pay for the PSM.
+line. Wall solid nodes do no work (``skipw`` true; with ``skipw`` false, for timing the saving,
+lines without PSM nodes are updated whole, wall nodes included: their writes land only in ghost
+cells or in cells the ghost copy overwrites, so the fluid result is the same); nodes with B = 0
+do not pay for the PSM.
 
 PSM seam: ``B`` (nx, ny, nz) weighting, ``us`` (3, nx, ny, nz) solid velocity, ``fout``
 (3, nx, ny, nz) receives −B Σ Ω^s_i c_i at every node with B > 0 (other entries are left as they
@@ -377,10 +439,8 @@ import numpy as np
 from numba import njit, prange
 
 from solver.lbm._typed import consts, like
-from solver.lbm.equilibrium import equilibrium_shifted
-from solver.lbm.collision import moments, collide_trt, trt_guo_post
-from solver.lbm.forcing import guo_source
-from solver.lbm.psm_node import psm_nebb, psm_superposition, momentum_of
+from solver.lbm.collision import moments, trt_guo_post
+from solver.lbm.psm_node import psm_trt_guo_post
 
 UNROLL = %d
 
@@ -419,18 +479,8 @@ def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
     ux = (jx + half * Fx) * inv
     uy = (jy + half * Fy) * inv
     uz = (jz + half * Fz) * inv
-    feq = equilibrium_shifted(rs, rho, ux, uy, uz)
-    o = collide_trt(f, feq, omp, omm)
-    s = guo_source(ux, uy, uz, Fx, Fy, Fz, omp, omm)
-    feqs = equilibrium_shifted(rs, rho, usx, usy, usz)
-    if superpose:
-        q = psm_superposition(f, feq, feqs, omp)
-    else:
-        q = psm_nebb(f, feq, feqs)
-    a = one - b
-    mx, my, mz = momentum_of(q)
-    return ''' + _tuple([f"f[{i}] + a * (o[{i}] + s[{i}]) + b * q[{i}]" for i in range(Q)]
-                        + ["-b * mx", "-b * my", "-b * mz"]) + '''
+    ks = one if superpose else one - one
+    return psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, ks)
 ''')
     # ---------------- even step
     views_own = "\n".join(f"        a{i} = A{i}[x, y]" for i in range(Q))
@@ -440,13 +490,15 @@ def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
     add('''
 
 @njit(cache=True, parallel=True)
-def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose):
+def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose, skipw):
     """Even AA step (local collide, write swapped slots) over the whole lattice, in place."""
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):
         x = line // ny
         y = line - x * ny
         fl = flags[line]
+        if not skipw:   # wall nodes computed like fluid (their results only reach ghost cells)
+            fl = fl & ~9
         if fl & 8:
             continue
 ''' + views_own + '''
@@ -550,13 +602,15 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
     add('''
 
 @njit(cache=True, parallel=True)
-def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose):
+def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose, skipw):
     """Odd AA step (gather from neighbours, scatter to neighbours) over the lattice, in place."""
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):
         x = line // ny
         y = line - x * ny
         fl = flags[line]
+        if not skipw:   # wall nodes computed like fluid (their results only reach ghost cells)
+            fl = fl & ~9
         if fl & 8:
             continue
         xm = x - 1 if x > 0 else nx - 1

@@ -5,7 +5,10 @@ Conventions (see :mod:`solver.lbm.geometry` for the coordinate frame):
 * arrays indexed (x, y, z) = (wall-normal, spanwise, streamwise), z innermost;
 * ``Fluid.f`` is a tuple of 19 C-contiguous (nx, ny, nz) arrays (one per population, padded apart
   in one buffer so they never share a 4 KiB offset); float64 stores f_i, float32 stores f_i − w_i;
-* ``solid`` (uint8, (nx, ny, nz)): wall solid nodes (halfway bounce-back, no work);
+* ``solid`` (uint8, (nx, ny, nz)): wall solid nodes (halfway bounce-back, no work), fixed at
+  construction (the wall links are built from it); their population slots hold ghost copies;
+* ``skip_wall_nodes`` (default True): False updates wall solid nodes like fluid on lines without
+  PSM nodes — the same fluid result, for timing what skipping them saves (issue 7);
 * PSM seam: ``B`` (float64 (nx, ny, nz)) weighting, ``us`` (float64 (3, nx, ny, nz)) solid
   velocity, ``force`` (float64 (3, nx, ny, nz)) per-node hydrodynamic force density on the solid,
   −B Σ_i Ω^s_i c_i (lattice units: mass δx/δt² per node), valid where B > 0 after each step;
@@ -302,6 +305,8 @@ class Fluid:
         self.nruns = np.full(shape[0] * shape[1], -1, dtype=np.int64)
         self._flags_dirty = True
         self._ghost_solid, self._ghost_fluid = wall_links(self.solid, self._stride)
+        #: False: update wall solid nodes like fluid (same fluid result; for timing the saving)
+        self.skip_wall_nodes = True
         self.parity = 0
         self.time = 0
         self._warm = [False, False]
@@ -356,7 +361,8 @@ class Fluid:
         T = self.dtype.type
         Fx, Fy, Fz = (T(v) for v in self.body_force)
         args = (*self.f, self.solid, self.flags, self.runs, self.nruns, self.B, self.us, self.force,
-                T(self.omega_plus), T(self.omega_minus), Fx, Fy, Fz, T(self.wsh), self.superposition)
+                T(self.omega_plus), T(self.omega_minus), Fx, Fy, Fz, T(self.wsh), self.superposition,
+                bool(self.skip_wall_nodes))
         links = self._ghost_solid.shape[0] > 0
         for _ in range(int(n)):
             kern = kernels.aa_even if self.parity == 0 else kernels.aa_odd

@@ -23,7 +23,10 @@ in the line, 8 = every node of the line is wall solid (skipped). ``runs[line, r]
 kind)`` split a line with flag 1 or 4 into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0
 (kind 1) nodes, wall solid nodes left out, each a branch-free loop (``nruns = -1``: too many
 runs, per-node tests instead). Lines with neither flag take the branch-free path over the whole
-line. Wall solid nodes do no work; nodes with B = 0 do not pay for the PSM.
+line. Wall solid nodes do no work (``skipw`` true; with ``skipw`` false, for timing the saving,
+lines without PSM nodes are updated whole, wall nodes included: their writes land only in ghost
+cells or in cells the ghost copy overwrites, so the fluid result is the same); nodes with B = 0
+do not pay for the PSM.
 
 PSM seam: ``B`` (nx, ny, nz) weighting, ``us`` (3, nx, ny, nz) solid velocity, ``fout``
 (3, nx, ny, nz) receives −B Σ Ω^s_i c_i at every node with B > 0 (other entries are left as they
@@ -35,10 +38,8 @@ import numpy as np
 from numba import njit, prange
 
 from solver.lbm._typed import consts, like
-from solver.lbm.equilibrium import equilibrium_shifted
-from solver.lbm.collision import moments, collide_trt, trt_guo_post
-from solver.lbm.forcing import guo_source
-from solver.lbm.psm_node import psm_nebb, psm_superposition, momentum_of
+from solver.lbm.collision import moments, trt_guo_post
+from solver.lbm.psm_node import psm_trt_guo_post
 
 UNROLL = 1
 
@@ -77,27 +78,20 @@ def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
     ux = (jx + half * Fx) * inv
     uy = (jy + half * Fy) * inv
     uz = (jz + half * Fz) * inv
-    feq = equilibrium_shifted(rs, rho, ux, uy, uz)
-    o = collide_trt(f, feq, omp, omm)
-    s = guo_source(ux, uy, uz, Fx, Fy, Fz, omp, omm)
-    feqs = equilibrium_shifted(rs, rho, usx, usy, usz)
-    if superpose:
-        q = psm_superposition(f, feq, feqs, omp)
-    else:
-        q = psm_nebb(f, feq, feqs)
-    a = one - b
-    mx, my, mz = momentum_of(q)
-    return (f[0] + a * (o[0] + s[0]) + b * q[0], f[1] + a * (o[1] + s[1]) + b * q[1], f[2] + a * (o[2] + s[2]) + b * q[2], f[3] + a * (o[3] + s[3]) + b * q[3], f[4] + a * (o[4] + s[4]) + b * q[4], f[5] + a * (o[5] + s[5]) + b * q[5], f[6] + a * (o[6] + s[6]) + b * q[6], f[7] + a * (o[7] + s[7]) + b * q[7], f[8] + a * (o[8] + s[8]) + b * q[8], f[9] + a * (o[9] + s[9]) + b * q[9], f[10] + a * (o[10] + s[10]) + b * q[10], f[11] + a * (o[11] + s[11]) + b * q[11], f[12] + a * (o[12] + s[12]) + b * q[12], f[13] + a * (o[13] + s[13]) + b * q[13], f[14] + a * (o[14] + s[14]) + b * q[14], f[15] + a * (o[15] + s[15]) + b * q[15], f[16] + a * (o[16] + s[16]) + b * q[16], f[17] + a * (o[17] + s[17]) + b * q[17], f[18] + a * (o[18] + s[18]) + b * q[18], -b * mx, -b * my, -b * mz,)
+    ks = one if superpose else one - one
+    return psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, ks)
 
 
 @njit(cache=True, parallel=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose):
+def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose, skipw):
     """Even AA step (local collide, write swapped slots) over the whole lattice, in place."""
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):
         x = line // ny
         y = line - x * ny
         fl = flags[line]
+        if not skipw:   # wall nodes computed like fluid (their results only reach ghost cells)
+            fl = fl & ~9
         if fl & 8:
             continue
         if (fl & 5) == 0:
@@ -425,13 +419,15 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
 
 
 @njit(cache=True, parallel=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose):
+def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose, skipw):
     """Odd AA step (gather from neighbours, scatter to neighbours) over the lattice, in place."""
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):
         x = line // ny
         y = line - x * ny
         fl = flags[line]
+        if not skipw:   # wall nodes computed like fluid (their results only reach ghost cells)
+            fl = fl & ~9
         if fl & 8:
             continue
         xm = x - 1 if x > 0 else nx - 1
