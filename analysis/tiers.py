@@ -44,7 +44,7 @@ class Cell:
     failed: int
     pending: int
     phi_achieved: float            # mean over done trials
-    wall_time: float               # mean seconds per done trial
+    wall_time: float               # median wall seconds per done trial
     campaign: str
     numerics: str
     geometry: str = ""             # the test cell as the lattice resolves it (w/d, a/d snapped)
@@ -144,7 +144,7 @@ def cells_of(ds: xr.Dataset) -> list[Cell]:
                         done=int(done.sum()), failed=int((status == "failed").sum()),
                         pending=int((status == "pending").sum()),
                         phi_achieved=float(np.nanmean(pa)) if pa.size else math.nan,
-                        wall_time=float(np.nanmean(wt)) if wt.size else math.nan,
+                        wall_time=float(np.nanmedian(wt)) if wt.size else math.nan,
                         campaign=str(ds.attrs.get("campaign_name", "")), numerics=numerics,
                         geometry=geometry))
     return out
@@ -221,7 +221,7 @@ def render(cells: list[Cell], comps: list[Comparison], sources: list[str], note:
           "used. Lattice geometry is the aperture w/d and ridge height a/d as the tier's lattice resolves "
           "them (walls and ridges snap to nodes, so a tier also changes the geometry by up to half a "
           "node). φ̄ achieved is the mean injection-region solid fraction of the done trials; wall s is "
-          "the mean wall time per done trial as recorded (shared, loaded machine: indicative only).", ""]
+          "the median wall time per done trial as recorded (shared, loaded machine: indicative only).", ""]
     scenes = list(dict.fromkeys(c.scene for c in sorted(cells, key=_key)))
     for s in scenes:
         grid, _, red = s.partition(" | ")
