@@ -222,7 +222,8 @@ def register(main: click.Group) -> None:
                     "loadavg_cost": "{:.2f} {:.2f} {:.2f} before, {:.2f} {:.2f} {:.2f} after the cost run "
                                     "(1, 5, 15 min)".format(*load0, *load),
                     "errors_source": f"reused from {errors_from}" if errors_from else "this run",
-                    "cost_steps": "median of 20 single timed coupled steps after 5 warm-up steps",
+                    "cost_steps": "median of 20 single timed coupled steps after 5 warm-up steps; the smallest "
+                                  "of 2 round-robin passes over all configurations",
                     "definitions": acc.DEFINITIONS}
             ap.write_page(records, budgets, doc_path, meta, png_path=plot_path)
             click.echo(f"page: {doc_path}")

@@ -74,7 +74,7 @@ def test_records_schema_refusals_recorded_not_raised():
     # does the figure-3a approach: both are recorded as refused
     recs = acc.run_accuracy(cases=["poiseuille", "no_rebound"],
                             configs=[(5, "bgk", 1.0, "f64"), (4, "trt", 3.0, "f64")], cost=True,
-                            cost_steps=2)
+                            cost_steps=2, cost_rounds=2)
     assert len(recs) == 4
     for r in recs:
         assert KEYS <= set(r)
@@ -90,6 +90,9 @@ def test_records_schema_refusals_recorded_not_raised():
     steps = acc.reference_trial_steps(5, 1.0)
     assert good["projected_trial_seconds"] == pytest.approx(steps * good["seconds_per_step"])
     assert good["cost_details"]["lbm_steps_reference"] == pytest.approx(steps)
+    # two round-robin cost passes, the smaller median kept
+    rounds = good["cost_details"]["seconds_per_step_rounds"]
+    assert len(rounds) == 2 and good["seconds_per_step"] == min(rounds)
 
 
 def test_reference_trial_steps_follow_tau():

@@ -267,13 +267,45 @@ def _key(rec):
     return (rec["case"], int(rec["resolution"]), rec["collision"], float(rec["tau"]), rec["precision"])
 
 
+def _costs(configs, steps, rounds, progress) -> dict:
+    """{config: cost fields} from ``rounds`` round-robin passes of :func:`step_cost`."""
+    out = {}
+    for rnd in range(max(1, int(rounds))):
+        for cfg in configs:
+            row = out.setdefault(cfg, {"seconds_per_step": None, "projected_trial_seconds": None,
+                                       "cost_refused": None, "cost_details": None})
+            if row["cost_refused"]:
+                continue
+            try:
+                c = step_cost(*cfg, steps=steps)
+            except ParameterError as e:
+                row["cost_refused"] = str(e)
+                continue
+            rounds_so_far = (row["cost_details"] or {}).get("seconds_per_step_rounds", []) \
+                + [c["seconds_per_step"]]
+            if row["seconds_per_step"] is None or c["seconds_per_step"] < row["seconds_per_step"]:
+                row.update(seconds_per_step=c["seconds_per_step"],
+                           projected_trial_seconds=c["projected_trial_seconds"],
+                           cost_details={k: v for k, v in c.items()
+                                         if k not in ("seconds_per_step", "projected_trial_seconds")})
+            row["cost_details"]["seconds_per_step_rounds"] = rounds_so_far
+            if progress:
+                progress(f"cost round {rnd + 1} d/dx={cfg[0]} {cfg[1]} tau={cfg[2]:g} {cfg[3]}: "
+                         f"{c['seconds_per_step']:.4g} s/step")
+    return out
+
+
 def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: bool = True,
-                 errors_from=None, configs=None, cost_steps: int = 20, progress=None) -> list[dict]:
+                 errors_from=None, configs=None, cost_steps: int = 20, cost_rounds: int = 2,
+                 progress=None) -> list[dict]:
     """The sweep as a flat list of records, one per (case, configuration):
     {"case", "resolution", "collision", "tau", "precision", "error", "error_units", "tolerance",
     "passed", "refused", "seconds_per_step", "projected_trial_seconds", "cost_refused", ...}.
 
     ``cases``: subset of :data:`CASES` (default all; ``quick``: :data:`QUICK_CASES`).
+    The cost is measured ``cost_rounds`` times, round-robin over all configurations (so a change
+    of the machine's load over minutes hits every configuration alike), and the smallest median
+    is kept (all rounds in ``cost_details``).
     ``errors=False`` leaves the error fields None unless ``errors_from`` (a list of earlier
     records) supplies them: then the errors are reused and only the cost is measured (with
     ``cost=True``). ``configs`` overrides :func:`grid`. ``progress(str)`` is called per item.
@@ -291,21 +323,11 @@ def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: boo
             old[_key(r)] = r
         errors = False
     out = []
+    costs = _costs(configs, cost_steps, cost_rounds, progress) if cost else {}
     for (res, col, tau, pre) in configs:
-        cost_row = {"seconds_per_step": None, "projected_trial_seconds": None, "cost_refused": None,
-                    "cost_details": None}
-        if cost:
-            try:
-                c = step_cost(res, col, tau, pre, steps=cost_steps)
-                cost_row.update(seconds_per_step=c["seconds_per_step"],
-                                projected_trial_seconds=c["projected_trial_seconds"],
-                                cost_details={k: v for k, v in c.items()
-                                              if k not in ("seconds_per_step", "projected_trial_seconds")})
-            except ParameterError as e:
-                cost_row["cost_refused"] = str(e)
-            if progress:
-                progress(f"cost d/dx={res} {col} tau={tau:g} {pre}: "
-                         f"{cost_row['seconds_per_step'] or cost_row['cost_refused']}")
+        cost_row = costs.get((res, col, tau, pre)) or {
+            "seconds_per_step": None, "projected_trial_seconds": None, "cost_refused": None,
+            "cost_details": None}
         for case in cases:
             rec = {"case": case, "resolution": int(res), "collision": col, "tau": float(tau),
                    "precision": pre, "error": None, "error_units": ERROR_UNITS[case],
