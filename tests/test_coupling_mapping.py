@@ -311,3 +311,91 @@ def test_local_fluid_velocity_is_eps_weighted_mean():
     u[2] = 1e-3 * xs[:, None, None]
     got = cp.local_fluid_velocity(m, u)[:, 2]
     assert np.allclose(got, 1e-3 * np.array([9.3, 14.0]), rtol=0.02)
+
+
+def _brute_eps(pos, R, grid, mask=None):
+    """Reference Σ_p ε_p per node: every node of the grid against every particle (minimum image
+    in y and z), ε = clamp(R − 0.084/R + ½ − r, 0, 1); no bounding boxes, no segments."""
+    xs, ys, zs = grid.node_centres()
+    X, Y, Z = np.meshgrid(xs, ys, zs, indexing="ij")
+    tot = np.zeros(grid.shape)
+    for c in np.atleast_2d(pos):
+        dy = Y - c[1]
+        dy -= grid.ny * np.floor(dy / grid.ny + 0.5)
+        dz = Z - c[2]
+        dz -= grid.nz * np.floor(dz / grid.nz + 0.5)
+        r = np.sqrt((X - c[0]) ** 2 + dy ** 2 + dz ** 2)
+        e = np.clip(R - 0.084 / R + 0.5 - r, 0.0, 1.0)
+        if mask is not None:
+            e[mask] = 0.0
+        tot += e
+    return tot
+
+
+def test_eps_sum_matches_brute_force_reference():
+    """Σε per node from the segment map (and Coupler.solid_fraction after a scatter) equals the
+    all-nodes × all-particles reference within 1e-12 (rounding of r only), for 6 overlapping
+    particles across the periodic y and z ends and a masked wall layer; B = weight_B(min(Σε, 1))."""
+    rng = np.random.default_rng(21)
+    R = 3.3
+    pos = np.column_stack([rng.uniform(4, 20, 6), rng.uniform(-2, 26, 6), rng.uniform(-2, 26, 6)])
+    pos[1] = pos[0] + [0.0, 5.0, 2.0]            # a pair sharing nodes
+    mask = np.zeros(GRID.shape, dtype=bool)
+    mask[:3] = True
+    m = build_node_map(pos, R, GRID, solid_mask=mask)
+    got = np.zeros(GRID.size)
+    np.add.at(got, m.node, m.eps)
+    ref = _brute_eps(pos, R, GRID, mask)
+    assert np.abs(got.reshape(GRID.shape) - ref).max() <= 1e-12
+    cp = Coupler(GRID, 0.8)
+    B, us = np.zeros(GRID.shape), np.zeros((3,) + GRID.shape)
+    cp.scatter(m, np.zeros((6, 3)), np.zeros((6, 3)), B, us)
+    assert np.abs(cp.solid_fraction() - np.minimum(ref, 1.0)).max() <= 1e-12
+    assert np.abs(B - weight_B(np.minimum(ref, 1.0), 0.8)).max() <= 1e-12
+    cp.clear(m, B, us)
+    assert not cp.solid_fraction().any() and not B.any() and not us.any()
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.tuples(st.floats(3.0, 14.0), st.floats(-2.0, 26.0), st.floats(-2.0, 26.0)),
+                min_size=2, max_size=6),
+       st.floats(2.0, 4.5), st.sampled_from(["linear", "exact"]))
+def test_near_flags_cover_every_shared_node_and_change_no_bit(centres, R, method):
+    """A particle not flagged ``near`` shares none of its nodes with another particle (checked
+    against the map itself), and scattering with the computed flags gives bit-identical B, u_s
+    and shares to scattering with every particle flagged (the Σε-workspace path for all)."""
+    pos = np.array(centres)
+    m = build_node_map(pos, R, GRID, method=method, n_sub=4)
+    owner = np.repeat(np.arange(len(pos)), np.diff(m.offsets))
+    node = m.node
+    for p in np.flatnonzero(m.near == 0):
+        assert not np.isin(node[owner == p], node[owner != p]).any()
+    rng = np.random.default_rng(len(pos))
+    vel, omg = rng.standard_normal((len(pos), 3)) * 1e-3, rng.standard_normal((len(pos), 3)) * 1e-4
+    out = []
+    for flags in (m.near.copy(), np.ones_like(m.near)):
+        mm = build_node_map(pos, R, GRID, method=method, n_sub=4)
+        mm.near[:] = flags
+        cp = Coupler(GRID, 0.9)
+        B, us = np.zeros(GRID.shape), np.zeros((3,) + GRID.shape)
+        cp.scatter(mm, vel, omg, B, us)
+        out.append((B, us, mm.share))
+        cp.clear(mm, B, us)
+        assert not B.any() and not us.any() and not cp.eps_sum.any()
+    for a, b in zip(*out):
+        assert np.array_equal(a, b)
+
+
+def test_near_flags_pairs_and_wraps():
+    """Two spheres of R = 3 (r_out = 3.472) at centre distance 6.9 are near, at 7.0 not; the same
+    across the periodic z end (wrap) and y end."""
+    R = 3.0
+    for d, want in ((6.9, 1), (7.0, 0)):
+        m = build_node_map([[10.0, 10.0, 10.0], [10.0, 10.0, 10.0 + d]], R, GRID)
+        assert list(m.near) == [want, want]
+        m = build_node_map([[10.0, 10.0, 1.0], [10.0, 10.0, 1.0 - d + GRID.nz]], R, GRID)
+        assert list(m.near) == [want, want]
+        m = build_node_map([[10.0, 0.5, 10.0], [10.0, 0.5 + GRID.ny - d, 10.0]], R, GRID)
+        assert list(m.near) == [want, want]
+    assert list(build_node_map([[10.0, 10.0, 10.0], [10.0, 10.0, 20.0]], R,
+                               NodeGrid(24, 24, 24, o_x=2, periodic_z=False)).near) == [0, 0]

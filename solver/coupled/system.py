@@ -35,10 +35,11 @@ n_sub=1, ...)``
 ``step(n=1) -> removed`` (indices into ``dem.state`` removed past the outlet during these steps).
 Per LBM step:
 
-1. clear the previous step's B, u_s (and the Σε workspace) at the nodes it mapped, and drop its
-   PSM line flags;
+1. clear the previous step's B, u_s (and the Σε workspace) at the nodes it mapped (one pass),
+   and drop its PSM line flags;
 2. map the particles present (``alive``) to nodes: ε per node (linear or exact), skipping wall
-   nodes; scatter B(ε, τ) and the ε-weighted solid velocity u_s = v + ω × r (lattice units);
+   nodes; scatter B(ε, τ) and the ε-weighted solid velocity u_s = v + ω × r (lattice units; the
+   Σε workspace only for particles whose node sets can overlap, ``NodeMap.near``);
    set the LBM's per-(x, y)-line PSM flag on just the lines the map touches (never a rescan of
    the domain);
 3. one LBM step (fused stream–collide; PSM collision where B > 0);
@@ -49,8 +50,9 @@ Per LBM step:
    ``apply_torque``) held; particles reaching z ≥ l are removed with their exit time.
 
 Mapping, scatter, gather, clear and the flag update visit only the particles present and their
-nodes; the DEM visits the state's particles (call :meth:`compact` to drop removed ones). The
-state ``hydro_force_si`` / ``hydro_torque_si`` ((n, 3), rows of ``dem.state``; 0 for removed
+nodes, in serial compiled loops (a parallel region entered between the LBM's parallel kernels
+cost 15-80 ms on the loaded 2-core machine, 10-50x the loop itself); the DEM visits the state's
+particles (call :meth:`compact` to drop removed ones). The state ``hydro_force_si`` / ``hydro_torque_si`` ((n, 3), rows of ``dem.state``; 0 for removed
 particles) hold the last step's gathered values; ``n_steps`` counts LBM steps, ``t_si`` = the
 DEM time. With ``timing=True``, ``timers`` accumulates wall seconds per phase: "map" (clear +
 build + scatter + flags), "lbm", "gather", "dem".

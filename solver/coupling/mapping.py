@@ -31,6 +31,12 @@ consecutive in memory (z innermost), so scatter, gather and clear stream through
 node with ε = 0 (wall nodes under ``solid_mask``, or cells of the "exact" method's superset that
 miss the sphere) stays in the map with ε = 0 and share 0 and has no effect.
 
+All loops are serial compiled code: the whole map costs O(entries) (≈ 135 000 entries, a few ms,
+at φ̄ 0.2 in the paper's cell), while each parallel region entered right after the LBM's parallel
+kernel cost 15–80 ms on the shared, loaded 2-core machine. Particles flagged not ``near`` (no
+other particle's node ball within reach, :func:`_near_flags`) own all their nodes: their Σε is
+their own ε, so they skip the Σε workspace (bit-identical to summing it).
+
 y always wraps; z wraps when ``grid.periodic_z`` (the fluid is periodic in z, so the part of a
 particle near the outlet that sticks out past z = l covers the inlet nodes it would in the
 periodic fluid); x is clipped to the grid.
@@ -58,7 +64,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..errors import ParameterError
 
@@ -105,6 +111,9 @@ class NodeMap:
     ``seg_start[s]``, ``seg_d[s]`` = (dx, dy, dz) of its first node from the particle centre
     (lattice units, minimum image). ``eps``: the particle's own ε per entry (≥ 0); ``share``:
     ε_p/Σ_q ε_q at the node (0 where Σε = 0), filled by :meth:`Coupler.scatter` (NaN before).
+    ``near`` (uint8 per particle): 1 where another particle's node set may overlap this one's
+    (centres within the sum of their visiting radii); the others own all their nodes and skip the
+    Σε workspace. None = all near.
     """
 
     offsets: np.ndarray
@@ -118,6 +127,11 @@ class NodeMap:
     share: np.ndarray
     nz: int
     periodic_z: bool
+    near: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.near is None:
+            self.near = np.ones(len(self.offsets) - 1, dtype=np.uint8)
 
     @property
     def n_particles(self) -> int:
@@ -255,14 +269,17 @@ def _segments(p, pos, rad, nx, ny, nz, ox, pz, method, write, s0, e0,
     return ns, ne
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _build(pos, rad, nx, ny, nz, ox, pz, method, nsub, mask, use_mask):
+    """Serial on purpose: the whole build is O(entries) and ~1 ms at φ̄ 0.2 in the paper's cell,
+    while a parallel region entered right after the LBM's parallel kernel cost 15–80 ms on the
+    loaded 2-core machine (the worker thread has to be rescheduled); see ``Coupler``."""
     n = pos.shape[0]
     nseg = np.zeros(n, dtype=np.int64)
     nent = np.zeros(n, dtype=np.int64)
     di = np.zeros(1, dtype=np.int64)
     dd = np.zeros((1, 3))
-    for p in prange(n):
+    for p in range(n):
         a, b = _segments(p, pos, rad, nx, ny, nz, ox, pz, method, False, 0, 0, di, di, di, di, dd)
         nseg[p] = a
         nent[p] = b
@@ -278,7 +295,7 @@ def _build(pos, rad, nx, ny, nz, ox, pz, method, nsub, mask, use_mask):
     seg_start = np.empty(S, dtype=np.int64)
     seg_d = np.empty((S, 3))
     eps = np.empty(offsets[n])
-    for p in prange(n):
+    for p in range(n):
         _segments(p, pos, rad, nx, ny, nz, ox, pz, method, True, seg_ptr[p], offsets[p],
                   seg_base, seg_k0, seg_len, seg_start, seg_d)
         R = rad[p]
@@ -319,35 +336,93 @@ def _expand(seg_base, seg_k0, seg_len, seg_start, seg_d, nz, pz, nnz):
 
 
 @njit(cache=True)
-def _sum_eps(seg_base, seg_k0, seg_len, seg_start, eps, nz, pz, eps_field):
-    """Σε per node (serial: shared nodes would race)."""
-    for s in range(seg_base.shape[0]):
-        base = seg_base[s]
-        k0 = seg_k0[s]
-        e0 = seg_start[s]
-        L = seg_len[s]
-        if pz and (k0 < 0 or k0 + L > nz):
-            for q in range(L):
-                eps_field[base + _wrap(k0 + q, nz)] += eps[e0 + q]
-        else:
-            for q in range(L):
-                eps_field[base + k0 + q] += eps[e0 + q]
+def _near_flags(pos, rad, method, ny, nz, pz):
+    """near[p] = 1 if particle p's node set can overlap another particle's: centre distance
+    (minimum image in y, and in z when it wraps) ≤ r_out,p + r_out,q, with r_out the radius of
+    the node-centre ball that ``_segments`` visits (a node with ε_p > 0 lies within it).
+    Sweep over the particles sorted by z: O(n log n + pairs within one z-slab), no per-node work.
+    Conservative (a tiny margin): a false "near" only costs the Σε workspace path."""
+    n = pos.shape[0]
+    near = np.zeros(n, dtype=np.uint8)
+    if n < 2:
+        return near
+    ro = np.empty(n)
+    rmax = 0.0
+    for p in range(n):
+        R = rad[p]
+        ro[p] = R + 0.5 - LINEAR_A / R if method == 0 else R + _HALF_DIAG
+        if ro[p] > rmax:
+            rmax = ro[p]
+    zc = np.empty(n)
+    for p in range(n):
+        zc[p] = pos[p, 2] - nz * np.floor(pos[p, 2] / nz) if pz else pos[p, 2]
+    order = np.argsort(zc)
+    reach = 2.0 * rmax + 1e-9
+    for a in range(n):
+        p = order[a]
+        for b in range(1, n):
+            c = a + b
+            if c >= n:
+                if not pz:
+                    break
+                c -= n
+                dzs = zc[order[c]] + nz - zc[p]
+            else:
+                dzs = zc[order[c]] - zc[p]
+            if dzs > reach:
+                break
+            q = order[c]
+            dx = pos[p, 0] - pos[q, 0]
+            dy = pos[p, 1] - pos[q, 1]
+            dy -= ny * np.floor(dy / ny + 0.5)
+            dz = pos[p, 2] - pos[q, 2]
+            if pz:
+                dz -= nz * np.floor(dz / nz + 0.5)
+            lim = (ro[p] + ro[q]) * (1.0 + 1e-12) + 1e-9
+            if dx * dx + dy * dy + dz * dz <= lim * lim:
+                near[p] = 1
+                near[q] = 1
+    return near
 
 
-@njit(cache=True, parallel=True)
-def _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz,
+@njit(cache=True)
+def _sum_eps(seg_ptr, seg_base, seg_k0, seg_len, seg_start, eps, nz, pz, near, eps_field):
+    """Σε per node over the particles flagged ``near`` (serial: shared nodes would race). The
+    others cover nodes no other particle covers: their Σε is their own ε."""
+    n = seg_ptr.shape[0] - 1
+    for p in range(n):
+        if not near[p]:
+            continue
+        for s in range(seg_ptr[p], seg_ptr[p + 1]):
+            base = seg_base[s]
+            k0 = seg_k0[s]
+            e0 = seg_start[s]
+            L = seg_len[s]
+            if pz and (k0 < 0 or k0 + L > nz):
+                for q in range(L):
+                    eps_field[base + _wrap(k0 + q, nz)] += eps[e0 + q]
+            else:
+                for q in range(L):
+                    eps_field[base + k0 + q] += eps[e0 + q]
+
+
+@njit(cache=True)
+def _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
                  vel, omg, t, eps_field, B, us, ns, cs, share):
     """Shares for every entry; B and u_s (plain stores) at the nodes a particle has to itself
-    (share exactly 1). Parallel over particles: such a node belongs to exactly one particle, so
-    there are no races. Shared nodes (0 < share < 1) are left to ``_scatter_shared``."""
+    (share exactly 1). Such a node belongs to exactly one particle, so the order does not matter
+    (serial on purpose, see ``_build``). Σε at a node is read from the workspace for ``near``
+    particles and is the particle's own ε otherwise (the same number: 0 + ε = ε, ε/ε = 1).
+    Shared nodes (0 < share < 1) are left to ``_scatter_shared``."""
     n = seg_ptr.shape[0] - 1
-    for p in prange(n):
+    for p in range(n):
         vx = vel[p, 0]
         vy = vel[p, 1]
         vz = vel[p, 2]
         wx = omg[p, 0]
         wy = omg[p, 1]
         wz = omg[p, 2]
+        shared_ok = near[p] != 0
         for s in range(seg_ptr[p], seg_ptr[p + 1]):
             base = seg_base[s]
             k0 = seg_k0[s]
@@ -362,8 +437,9 @@ def _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, 
             uz = vz + wx * ry - wy * rx
             for q in range(seg_len[s]):
                 m = base + (_wrap(k0 + q, nz) if wrap else k0 + q)
-                es = eps_field[m]
-                sh = eps[e0 + q] / es if es > 0.0 else 0.0
+                ep = eps[e0 + q]
+                es = eps_field[m] if shared_ok else ep
+                sh = ep / es if es > 0.0 else 0.0
                 share[e0 + q] = sh
                 if sh == 1.0:
                     us[m * ns] = ux0 + wy * q
@@ -374,12 +450,15 @@ def _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, 
 
 
 @njit(cache=True)
-def _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz,
+def _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
                     vel, omg, t, eps_field, B, us, ns, cs, share):
-    """Serial pass over the shared entries (0 ≤ share < 1 at a node with Σε > 0):
-    u_s += share·(v + ω × r), B = B(min(Σε, 1)) — the ε-weighted mean solid velocity."""
+    """Serial pass over the shared entries (0 ≤ share < 1 at a node with Σε > 0; only ``near``
+    particles have any): u_s += share·(v + ω × r), B = B(min(Σε, 1)) — the ε-weighted mean
+    solid velocity."""
     n = seg_ptr.shape[0] - 1
     for p in range(n):
+        if not near[p]:
+            continue
         for s in range(seg_ptr[p], seg_ptr[p + 1]):
             e0 = seg_start[s]
             L = seg_len[s]
@@ -410,6 +489,17 @@ def _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, n
                 us[m * ns + 2 * cs] += sh * (vel[p, 2] + omg[p, 0] * ry - omg[p, 1] * rx)
                 ec = es if es < 1.0 else 1.0
                 B[m] = ec * t / ((1.0 - ec) + t)
+
+
+@njit(cache=True)
+def _scatter_all(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
+                 vel, omg, t, eps_field, B, us, ns, cs, share):
+    """Σε per node (near particles), then the single-owner nodes, then the shared ones."""
+    _sum_eps(seg_ptr, seg_base, seg_k0, seg_len, seg_start, eps, nz, pz, near, eps_field)
+    _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
+                 vel, omg, t, eps_field, B, us, ns, cs, share)
+    _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
+                    vel, omg, t, eps_field, B, us, ns, cs, share)
 
 
 @njit(cache=True)
@@ -471,6 +561,28 @@ def _clear(seg_base, seg_k0, seg_len, nz, pz, arr, ns, cs, ncomp):
                 arr[m * ns + c * cs] = 0.0
 
 
+@njit(cache=True)
+def _clear_fields(seg_ptr, seg_base, seg_k0, seg_len, nz, pz, near, eps_field, B, us, ns, cs):
+    """One pass over the mapped nodes zeroing B and the 3 components of u_s, and Σε where a
+    ``near`` particle put it (the others never write the workspace)."""
+    n = seg_ptr.shape[0] - 1
+    for p in range(n):
+        clr = near[p] != 0
+        for s in range(seg_ptr[p], seg_ptr[p + 1]):
+            base = seg_base[s]
+            k0 = seg_k0[s]
+            L = seg_len[s]
+            wrap = pz and (k0 < 0 or k0 + L > nz)
+            for q in range(L):
+                m = base + (_wrap(k0 + q, nz) if wrap else k0 + q)
+                if clr:
+                    eps_field[m] = 0.0
+                B[m] = 0.0
+                us[m * ns] = 0.0
+                us[m * ns + cs] = 0.0
+                us[m * ns + 2 * cs] = 0.0
+
+
 # ------------------------------------------------------------------------------------------
 # public API
 # ------------------------------------------------------------------------------------------
@@ -516,7 +628,8 @@ def build_node_map(pos_lu, radius_lu, grid: NodeGrid, *, method: str = "linear",
         use_mask = True
     out = _build(pos, rad, int(grid.nx), int(grid.ny), int(grid.nz), float(grid.o_x),
                  bool(grid.periodic_z), METHODS[method], int(n_sub), mask, use_mask)
-    return NodeMap(*out, np.full(len(out[-1]), np.nan), int(grid.nz), bool(grid.periodic_z))
+    near = _near_flags(pos, rad, METHODS[method], int(grid.ny), int(grid.nz), bool(grid.periodic_z))
+    return NodeMap(*out, np.full(len(out[-1]), np.nan), int(grid.nz), bool(grid.periodic_z), near)
 
 
 def _flat_scalar(arr, grid: NodeGrid, name: str):
@@ -547,8 +660,8 @@ def _segs(m: NodeMap):
 class Coupler:
     """Dense-field side of the mapping for one grid and relaxation time ``tau``.
 
-    Holds the Σε workspace (flat, grid.size; zero except at nodes touched since the last
-    :meth:`clear`). Dense arrays passed in (B, u_s, F_node) may be (nx, ny, nz[, 3]) with the
+    Holds the Σε workspace (flat, grid.size; zero except at nodes of ``near`` particles touched
+    since the last :meth:`clear`). Dense arrays passed in (B, u_s, F_node) may be (nx, ny, nz[, 3]) with the
     component last, (3, nx, ny, nz) with it first, or their flat equivalents; C-contiguous.
     """
 
@@ -558,25 +671,24 @@ class Coupler:
         self.grid = grid
         self.tau = float(tau)
         self.eps_sum = np.zeros(grid.size)
+        self._last = None          # the map of the last scatter (for solid_fraction)
 
     def scatter(self, nmap: NodeMap, vel_lu, omega_lu, B, u_s) -> None:
         """Write B and the ε-weighted solid velocity u_s = v_p + ω_p × (x − x_p) at every covered
         node; fill ``nmap.share``. The workspace, B and u_s must be zero at the mapped nodes
         (fresh, or :meth:`clear` after the previous step).
 
-        Σε per node (serial), then the nodes each particle has to itself (parallel, plain
-        stores), then the shared nodes (serial, ε-weighted accumulation): bit-reproducible."""
+        One compiled, serial call: Σε per node over the ``near`` particles, then the nodes each
+        particle has to itself (plain stores), then the shared nodes (ε-weighted accumulation):
+        bit-reproducible, and bit-identical to summing Σε over every particle."""
         n = nmap.n_particles
         vel = np.ascontiguousarray(vel_lu, dtype=np.float64).reshape(n, 3)
         omg = np.ascontiguousarray(omega_lu, dtype=np.float64).reshape(n, 3)
         Bf = _flat_scalar(B, self.grid, "B")
         usf, ns, cs = _flat_vector(u_s, self.grid, "u_s")
-        args = (*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, vel, omg, self.tau - 0.5,
-                self.eps_sum, Bf, usf, ns, cs, nmap.share)
-        _sum_eps(nmap.seg_base, nmap.seg_k0, nmap.seg_len, nmap.seg_start, nmap.eps, nmap.nz,
-                 nmap.periodic_z, self.eps_sum)
-        _scatter_own(*args)
-        _scatter_shared(*args)
+        _scatter_all(*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, nmap.near, vel, omg,
+                     self.tau - 0.5, self.eps_sum, Bf, usf, ns, cs, nmap.share)
+        self._last = nmap
 
     def gather(self, nmap: NodeMap, F_node) -> tuple[np.ndarray, np.ndarray]:
         """Hydrodynamic force and torque (about each centre) per particle, lattice units, (n, 3)
@@ -601,6 +713,14 @@ class Coupler:
     def clear(self, nmap: NodeMap, *arrays) -> None:
         """Zero the workspace and each given dense array (scalar or 3-vector) at nmap's nodes."""
         segs = (nmap.seg_base, nmap.seg_k0, nmap.seg_len, nmap.nz, nmap.periodic_z)
+        if self._last is nmap:
+            self._last = None
+        if (len(arrays) == 2 and arrays[0].size == self.grid.size
+                and arrays[1].size == 3 * self.grid.size):     # the step's (B, u_s): one pass
+            usf, ns, cs = _flat_vector(arrays[1], self.grid, "u_s")
+            _clear_fields(nmap.seg_ptr, *segs, nmap.near, self.eps_sum,
+                          _flat_scalar(arrays[0], self.grid, "B"), usf, ns, cs)
+            return
         _clear(*segs, self.eps_sum, 1, 0, 1)
         for a in arrays:
             if a.size == self.grid.size:
@@ -610,8 +730,12 @@ class Coupler:
                 _clear(*segs, f, ns, cs, 3)
 
     def solid_fraction(self) -> np.ndarray:
-        """Dense ε = min(Σε, 1), shape grid.shape (a copy; valid between scatter and clear)."""
-        return np.minimum(self.eps_sum, 1.0).reshape(self.grid.shape)
+        """Dense ε = min(Σε, 1), shape grid.shape, of the last scattered map (a new array, summed
+        from the map; zero after that map's :meth:`clear`)."""
+        out = np.zeros(self.grid.size)
+        if self._last is not None:
+            np.add.at(out, self._last.node, self._last.eps)
+        return np.minimum(out, 1.0).reshape(self.grid.shape)
 
 
 def solid_fraction_field(pos_lu, radius_lu, grid: NodeGrid, *, method: str = "linear",
