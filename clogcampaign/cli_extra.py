@@ -133,7 +133,8 @@ def register(main: click.Group) -> None:
                 "MLUPS of the LBM kernel vs the memory-bandwidth roofline (and lbmpy if installed)."),
         "dem": ("solver.dem.bench", "Contact-search cost vs particle count (cell lists vs brute force)."),
         "trial": ("solver.coupled.bench",
-                  "Coupled step cost breakdown (LBM, mapping, DEM, DLVO) vs the bare LBM, same run."),
+                  "Coupled step cost breakdown (LBM, mapping, DEM, DLVO) vs the bare LBM, and the "
+                  "issue-7 switch timings (with/without on the same state), same run."),
     }
 
     def _bench_command(name, module, help_text):
