@@ -512,15 +512,17 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
 ''' + store_swap.replace("            a", "                a") + '''
         elif nruns[line] >= 0:
             for r in range(nruns[line]):
-                k0 = runs[line, r, 0]
+                k0 = max(runs[line, r, 0], 0)
                 k1 = runs[line, r, 1]
                 if runs[line, r, 2] == 0:
-                    for k in range(k0, k1):
+                    for j in range(k1 - k0):
+                        k = k0 + j
 ''' + load_own.replace("            f", "                        f") + '''
                         p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, wsh)
 ''' + store_swap.replace("            a", "                        a") + '''
                 else:
-                    for k in range(k0, k1):
+                    for j in range(k1 - k0):
+                        k = k0 + j
 ''' + load_own.replace("            f", "                        f") + '''
 ''' + _psm_uncond("                        ", ftuple, "k") + '''
 ''' + store_swap.replace("            a", "                        a") + '''
@@ -638,10 +640,12 @@ def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs,
                 k0 = max(runs[line, r, 0], 1)
                 k1 = min(runs[line, r, 1], nz - 1)
                 if runs[line, r, 2] == 0:
-                    for k in range(k0, k1):
+                    for j in range(k1 - k0):
+                        k = k0 + j
 ''' + fast_body("                        ", "k - 1", "k + 1") + '''
                 else:
-                    for k in range(k0, k1):
+                    for j in range(k1 - k0):
+                        k = k0 + j
 ''' + fast_body_uncond("                        ", "k - 1", "k + 1") + '''
             k = nz - 1
             if solid[x, y, nz - 1] == 0:
@@ -675,6 +679,11 @@ def ghost_copy(buf, dst, src):
         buf[dst[j]] = buf[src[j]]
 ''')
     return _scalarise_tuples(_inline_views("".join(L).replace("UNROLL = %d", f"UNROLL = {UNROLL}")))
+
+
+# Run loops are written ``for j in range(k1 - k0): k = k0 + j`` with k0 = max(·, 0 or 1): with
+# ``range(k0, k1)`` LLVM cannot prove k ≥ 0, Numba's negative-index wraparound select stays in every
+# access and the loop does not vectorise (measured: scalar code; this form: packed ymm).
 
 
 def _scalarise_tuples(src):

@@ -73,6 +73,21 @@ def _time_fluid(fl, steps, repeats):
     return float(np.median(ts))
 
 
+def _time_interleaved(fluids, steps, repeats):
+    """Median seconds per ``steps`` steps of each fluid, runs alternated (A B B A ...) so that a
+    change in machine load hits both alike."""
+    for fl in fluids:
+        fl.step(2)
+    ts = [[] for _ in fluids]
+    order = list(range(len(fluids)))
+    for r in range(repeats):
+        for i in (order if r % 2 == 0 else order[::-1]):
+            t0 = time.perf_counter()
+            fluids[i].step(steps)
+            ts[i].append(time.perf_counter() - t0)
+    return tuple(float(np.median(t)) for t in ts)
+
+
 def _domains():
     g = geometry.test_cell()
     return {"test_cell": (g.shape, g.solid), "box96": ((96, 96, 96), None)}
@@ -154,11 +169,11 @@ def run_benchmark(quick: bool = False, threads: int | None = None) -> list[dict]
     rng = np.random.default_rng(1)
     eps, us, nsph = _pack_spheres(g, 5.0, 0.2, rng, 1.0)
     for dt in (np.float64,):
+        plain = Fluid(g.shape, 1.0, collision="bgk", body_force=1e-6, solid=g.solid, dtype=dt, psm=True)
         fl = Fluid(g.shape, 1.0, collision="bgk", body_force=1e-6, solid=g.solid, dtype=dt, psm=True)
-        steps = 10 if quick else 40
-        t_plain = _time_fluid(fl, steps, repeats)
         fl.set_psm(eps=eps, us=us)
-        t_psm = _time_fluid(fl, steps, repeats)
+        steps = 10 if quick else 40
+        t_plain, t_psm = _time_interleaved((plain, fl), steps, repeats)
         fluid = g.fluid_nodes
         mlups = fluid * steps / t_psm / 1e6
         bw, nb = roof[dt]

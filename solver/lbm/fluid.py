@@ -104,7 +104,8 @@ MAX_RUNS = 64
 @njit(cache=True, parallel=True)
 def _line_runs(solid, B, flags, runs, nruns):
     """Split each line with wall solid or PSM nodes (flag 1 or 4, not 8) into runs of B == 0 /
-    B > 0 fluid nodes, wall solid nodes left out (see kernels docstring)."""
+    B > 0 fluid nodes, wall solid nodes left out (see kernels docstring). One pass per line with
+    a node code 0 fluid / 1 PSM / 2 solid (a run ends where the code changes)."""
     nx, ny, nz = B.shape
     maxr = runs.shape[1]
     for line in prange(nx * ny):
@@ -115,25 +116,23 @@ def _line_runs(solid, B, flags, runs, nruns):
             nruns[line] = -1
             continue
         r = 0
-        ok = True
-        k = 0
-        while k < nz:
-            if solid[x, y, k]:
-                k += 1
-                continue
-            kind = 1 if B[x, y, k] > 0.0 else 0
-            k0 = k
-            k += 1
-            while k < nz and solid[x, y, k] == 0 and (1 if B[x, y, k] > 0.0 else 0) == kind:
-                k += 1
-            if r >= maxr:
-                ok = False
-                break
-            runs[line, r, 0] = k0
-            runs[line, r, 1] = k
-            runs[line, r, 2] = kind
-            r += 1
-        nruns[line] = r if ok else -1
+        prev = 2
+        for k in range(nz):
+            c = 2 if solid[x, y, k] else (1 if B[x, y, k] > 0.0 else 0)
+            if c != prev:
+                if prev != 2:
+                    runs[line, r - 1, 1] = k
+                if c != 2:
+                    if r >= maxr:
+                        r = -1
+                        break
+                    runs[line, r, 0] = k
+                    runs[line, r, 2] = c
+                    r += 1
+                prev = c
+        if r > 0 and prev != 2:
+            runs[line, r - 1, 1] = nz
+        nruns[line] = r
 
 
 @njit(cache=True, parallel=True)

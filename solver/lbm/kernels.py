@@ -178,10 +178,11 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                 A17[x, y, k] = q18
         elif nruns[line] >= 0:
             for r in range(nruns[line]):
-                k0 = runs[line, r, 0]
+                k0 = max(runs[line, r, 0], 0)
                 k1 = runs[line, r, 1]
                 if runs[line, r, 2] == 0:
-                    for k in range(k0, k1):
+                    for j in range(k1 - k0):
+                        k = k0 + j
                         f0 = A0[x, y, k]
                         f1 = A1[x, y, k]
                         f2 = A2[x, y, k]
@@ -222,7 +223,8 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                         A18[x, y, k] = q17
                         A17[x, y, k] = q18
                 else:
-                    for k in range(k0, k1):
+                    for j in range(k1 - k0):
+                        k = k0 + j
                         f0 = A0[x, y, k]
                         f1 = A1[x, y, k]
                         f2 = A2[x, y, k]
@@ -650,7 +652,8 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 k0 = max(runs[line, r, 0], 1)
                 k1 = min(runs[line, r, 1], nz - 1)
                 if runs[line, r, 2] == 0:
-                    for k in range(k0, k1):
+                    for j in range(k1 - k0):
+                        k = k0 + j
                         f0 = A0[x, y, k]
                         f1 = A2[xm, y, k]
                         f2 = A1[xp, y, k]
@@ -691,7 +694,8 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                         A17[x, yp, k - 1] = q17
                         A18[x, ym, k + 1] = q18
                 else:
-                    for k in range(k0, k1):
+                    for j in range(k1 - k0):
+                        k = k0 + j
                         f0 = A0[x, y, k]
                         f1 = A2[xm, y, k]
                         f2 = A1[xp, y, k]
