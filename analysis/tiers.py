@@ -48,6 +48,7 @@ class Cell:
     campaign: str
     numerics: str
     geometry: str = ""             # the test cell as the lattice resolves it (w/d, a/d snapped)
+    budget: str = ""               # the dataset's fidelity_budget attribute (JSON or "not measured")
 
     @property
     def p(self) -> float:
@@ -146,7 +147,7 @@ def cells_of(ds: xr.Dataset) -> list[Cell]:
                         phi_achieved=float(np.nanmean(pa)) if pa.size else math.nan,
                         wall_time=float(np.nanmedian(wt)) if wt.size else math.nan,
                         campaign=str(ds.attrs.get("campaign_name", "")), numerics=numerics,
-                        geometry=geometry))
+                        geometry=geometry, budget=str(ds.attrs.get("fidelity_budget", ""))))
     return out
 
 
@@ -244,6 +245,7 @@ def render(cells: list[Cell], comps: list[Comparison], sources: list[str], note:
         else:
             L.append("No comparison: the paper tier or the cheaper tier has no done trial at any φ̄ here.")
         L.append("")
+    L += budget_table(cells)
     short = [c for c in cells if c.done < 20]
     L += ["## Trials per cell", ""]
     if short:
@@ -254,6 +256,40 @@ def render(cells: list[Cell], comps: list[Comparison], sources: list[str], note:
         L.append("Every cell has ≥ 20 done trials.")
     L.append("")
     return "\n".join(L)
+
+
+def budget_table(cells: list[Cell]) -> list[str]:
+    """Markdown lines: each tier's measured error budget and cost as its datasets carry it
+    (``fidelity_budget``, from ``clog bench accuracy``), or what they say instead."""
+    import json
+    per_tier: dict = {}
+    for c in sorted(cells, key=_key):
+        per_tier.setdefault(c.tier, c.budget)
+    if not per_tier:
+        return []
+    rows, cases = {}, []
+    for tier, text in per_tier.items():
+        try:
+            b = json.loads(text)
+        except (TypeError, ValueError):
+            b = None
+        rows[tier] = b if isinstance(b, dict) else text or "not stamped"
+        if isinstance(b, dict):
+            cases += [k for k in b.get("errors", {}) if k not in cases]
+    L = ["## Measured error budget of the tiers", "",
+         "From the datasets' `fidelity_budget` attribute (`clog bench accuracy`, "
+         "`clogcampaign/data/fidelity_budget.json`; the units of each error are in that file; cost "
+         "on the paper's test cell).", "",
+         "| tier | " + " | ".join(cases) + " | s per LBM step | projected paper trial, h |",
+         "|---|" + "---|" * (len(cases) + 2)]
+    for tier, b in rows.items():
+        if isinstance(b, dict):
+            e = b.get("errors", {})
+            L.append(f"| {tier} | " + " | ".join(f"{e[k]:.3g}" if k in e else "–" for k in cases)
+                     + f" | {b.get('seconds_per_step', math.nan):.3g} | {b.get('projected_trial_hours', math.nan):.3g} |")
+        else:
+            L.append(f"| {tier} | " + " | ".join("–" for _ in cases) + f" | {b} | |")
+    return L + [""]
 
 
 def main(argv=None) -> int:

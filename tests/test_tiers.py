@@ -142,3 +142,15 @@ def test_lattice_geometry_from_the_campaign_text():
     ds.attrs["campaign_yaml"] = text
     # d/δx 8: w = 1.8 d = 14.4 nodes snaps to 14 (1.75 d), a = 0.8 node to 1 (0.125 d)
     assert tiers.lattice_geometry(ds).startswith("w/d 1.75, a/d 0.125, ")
+
+
+def test_budget_table_from_the_datasets_attribute():
+    import json
+    ds = make_ds("paper", {0.2: outcomes(1, 2)})
+    ds.attrs["fidelity_budget"] = json.dumps({"resolution": 10, "errors": {"sphere_drag": 0.12},
+                                              "seconds_per_step": 0.05, "projected_trial_hours": 6.9})
+    ds2 = make_ds("screening", {0.2: outcomes(1, 2)})
+    ds2.attrs["fidelity_budget"] = "not measured (no fidelity_budget.json)"
+    lines = tiers.budget_table(tiers.cells_of(ds) + tiers.cells_of(ds2))
+    assert "| paper | 0.12 | 0.05 | 6.9 |" in lines
+    assert any(x.startswith("| screening | – | not measured") for x in lines)
