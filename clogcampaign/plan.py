@@ -54,7 +54,7 @@ def fidelity_info(spec: CampaignSpec) -> dict:
     return {
         "fidelity": (f"{sc.fidelity} (tier)" if sc.fidelity != "custom" else "custom (numerics set by the scene)"),
         "numerics": f"d/δx {sc.resolution}, {sc.collision.upper()} τ {sc.tau:g}, {sc.precision}",
-        "fidelity budget": fa["fidelity_budget"],
+        "fidelity budget": _budget_text(fa["fidelity_budget"]),
         "scene": ("the paper's scene" if not differs else "REDUCED: " + "; ".join(differs)),
     }
 
@@ -76,3 +76,18 @@ def power_table(spec: CampaignSpec, phi50: float | None, width: float | None):
     phis = grid_values(spec)["phi"]
     trials = sorted({10, 20, 40, spec.trials})
     return _power(phi50, width, phis, trials)
+
+
+def _budget_text(text: str) -> str:
+    """The budget entry in one readable line (errors, s per step, projected paper-trial hours)."""
+    import json
+    try:
+        b = json.loads(text)
+    except ValueError:
+        return text
+    units = b.get("error_units", {})
+    errs = ", ".join(f"{k} {v:.3g}" + (f" ({units[k]})" if k in units else "")
+                     for k, v in b.get("errors", {}).items())
+    return (f"measured errors: {errs}; {b.get('seconds_per_step', float('nan')):.3g} s per LBM step "
+            f"and {b.get('projected_trial_hours', float('nan')):.3g} h projected for the paper's "
+            "reference trial at this tier (clog bench accuracy)")
