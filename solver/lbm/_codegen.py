@@ -431,9 +431,13 @@ do not pay for the PSM.
 
 PSM seam: ``B`` (nx, ny, nz) weighting, ``us`` (3, nx, ny, nz) solid velocity, ``fout``
 (3, nx, ny, nz) receives −B Σ Ω^s_i c_i at every node with B > 0 (other entries are left as they
-were: read ``fout`` only where B > 0). Lines with PSM nodes but no wall solid take an unrolled
-path in which a block of UNROLL nodes without B > 0 costs what a pure fluid block costs. Lattice
-units.
+were: read ``fout`` only where B > 0). PSM lines whose runs overflow ``runs`` take a path with a
+per-node B test (per UNROLL-node block). Lattice units.
+
+What keeps the z loops vectorised (each measured, see the generator): ``error_model='numpy'``
+(no ZeroDivisionError exit on 1/ρ), node results unpacked into floats (no tuple variable in the
+prange body, which would drop noalias), run loops counted from 0 (k ≥ 0 provable, no negative-index
+wraparound), constants typed after the populations (float32 stays float32).
 """
 import numpy as np
 from numba import njit, prange
