@@ -1,5 +1,6 @@
 """`clog bench trial`: the quick mode runs and its rows have the documented schema (no timing
-assertions: the numbers depend on the machine and its load)."""
+assertions: the numbers depend on the machine and its load). The quick run takes ≈ 75 s at one
+thread (≈ 2 min at two on the loaded machine), so it is ``slow``; the row builders are checked fast."""
 import json
 import math
 
@@ -16,6 +17,16 @@ def rows():
     return bench.run_benchmark(quick=True)
 
 
+def test_switch_row_and_best_of_rounds():
+    """ratio = without/with; the alternating rounds keep the smallest time of each side."""
+    r = bench._switch("x", 2.0, 5.0, "part", 10.0, "how", n_sub=3)
+    assert r["kind"] == "switch" and r["ratio"] == 2.5 and r["n_sub"] == 3
+    a = iter([3.0, 1.0, 2.0])
+    b = iter([6.0, 4.0, 5.0])
+    assert bench._alternate(lambda: next(a), lambda: next(b)) == (1.0, 4.0)
+
+
+@pytest.mark.slow
 def test_quick_rows_schema(rows):
     kinds = [r["kind"] for r in rows]
     assert kinds.count("breakdown") == 3 and kinds.count("bare_lbm") == 1
@@ -33,6 +44,7 @@ def test_quick_rows_schema(rows):
         assert r["part"] and r["how"] and r["quick"] is True and math.isfinite(r["coupled_ms"])
 
 
+@pytest.mark.slow
 def test_switch_rows_describe_their_states(rows):
     sw = {r["name"]: r for r in rows if r["kind"] == "switch"}
     e = sw["early_stop_on_clog"]
