@@ -49,6 +49,7 @@ class Cell:
     numerics: str
     geometry: str = ""             # the test cell as the lattice resolves it (w/d, a/d snapped)
     budget: str = ""               # the dataset's fidelity_budget attribute (JSON or "not measured")
+    d_clog: tuple = ()             # D at clog of the clogged trials, sorted
 
     @property
     def p(self) -> float:
@@ -141,13 +142,16 @@ def cells_of(ds: xr.Dataset) -> list[Cell]:
         clog = np.asarray(sub["clogged"]).astype(bool) & done
         pa = np.asarray(sub["phi_achieved"], dtype=float)[done]
         wt = np.asarray(sub["wall_time"], dtype=float)[done]
+        dc = (tuple(sorted(float(x) for x in np.asarray(sub["D_clog"], dtype=float)[clog]))
+              if "D_clog" in sub else ())
         out.append(Cell(scene=scene, phi=float(phi), tier=tier, clogged=int(clog.sum()),
                         done=int(done.sum()), failed=int((status == "failed").sum()),
                         pending=int((status == "pending").sum()),
                         phi_achieved=float(np.nanmean(pa)) if pa.size else math.nan,
                         wall_time=float(np.nanmedian(wt)) if wt.size else math.nan,
                         campaign=str(ds.attrs.get("campaign_name", "")), numerics=numerics,
-                        geometry=geometry, budget=str(ds.attrs.get("fidelity_budget", ""))))
+                        geometry=geometry, budget=str(ds.attrs.get("fidelity_budget", "")),
+                        d_clog=dc))
     return out
 
 
@@ -227,12 +231,13 @@ def render(cells: list[Cell], comps: list[Comparison], sources: list[str], note:
     for s in scenes:
         grid, _, red = s.partition(" | ")
         L += [f"## Scene: {grid}", "", f"Reduced scene: {red}", "",
-              "| φ̄ | tier | numerics | lattice geometry | clogged / done | failed | pending | P | Wilson 95 % | φ̄ achieved | wall s | campaign |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| φ̄ | tier | numerics | lattice geometry | clogged / done | failed | pending | P | Wilson 95 % | φ̄ achieved | D at clog | wall s | campaign |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for c in sorted((c for c in cells if c.scene == s), key=_key):
             lo, hi = c.wilson()
             L.append(f"| {c.phi:g} | {c.tier} | {c.numerics} | {c.geometry or '–'} | {c.clogged} / {c.done} | {c.failed} | "
                      f"{c.pending} | {_fmt(c.p)} | [{_fmt(lo)}, {_fmt(hi)}] | {_fmt(c.phi_achieved, 3)} | "
+                     f"{', '.join(f'{x:.1f}' for x in c.d_clog) or '–'} | "
                      f"{_fmt(c.wall_time, 1)} | {c.campaign} |")
         L.append("")
         mine = [k for k in comps if k.scene == s]
@@ -280,7 +285,7 @@ def budget_table(cells: list[Cell]) -> list[str]:
          "From the datasets' `fidelity_budget` attribute (`clog bench accuracy`, "
          "`clogcampaign/data/fidelity_budget.json`; the units of each error are in that file; cost "
          "on the paper's test cell).", "",
-         "| tier | " + " | ".join(cases) + " | s per LBM step | projected paper trial, h |",
+         "| tier | " + " | ".join(cases) + " | s per LBM step | projected paper reference trial at this tier, h |",
          "|---|" + "---|" * (len(cases) + 2)]
     for tier, b in rows.items():
         if isinstance(b, dict):

@@ -123,6 +123,7 @@ def test_page_is_generated_with_counts_and_short_cells(tmp_path):
     assert "Budget: test." in text and "Do not edit by hand" in text
     assert "| 0.2 | paper | d/δx 10, BGK τ 1.0, f64 | – | 8 / 20 |" in text
     assert "| 0.3 | screening | d/δx 6, BGK τ 1.0, f64 | – | 12 / 14 | 0 | 6 |" in text
+    assert "| 0.180 | – | 10.0 |" in text                     # no D_clog variable: "–"
     assert "changes P beyond sampling error: yes" in text      # 12/14 vs 3/14
     assert "fewer done trials" in text and "screening at φ̄ 0.3" in text and ": 14" in text
     assert tiers.main([str(tmp_path / "nowhere")]) == 2
@@ -154,3 +155,11 @@ def test_budget_table_from_the_datasets_attribute():
     lines = tiers.budget_table(tiers.cells_of(ds) + tiers.cells_of(ds2))
     assert "| paper | 0.12 | 0.05 | 6.9 |" in lines
     assert any(x.startswith("| screening | – | not measured") for x in lines)
+
+
+def test_d_at_clog_is_listed_for_clogged_trials_only():
+    ds = make_ds("paper", {0.2: [True, False, True]})
+    ds["D_clog"] = (ds["clogged"].dims, np.where(ds["clogged"].values, 1.0, np.nan))
+    ds["D_clog"].values[0, 0, 0, 2] = 9.5
+    (c,) = tiers.cells_of(ds)
+    assert c.d_clog == (1.0, 9.5)
