@@ -430,8 +430,8 @@ cells or in cells the ghost copy overwrites, so the fluid result is the same); n
 do not pay for the PSM.
 
 PSM seam: ``B`` (nx, ny, nz) weighting, ``us`` (3, nx, ny, nz) solid velocity, ``fout``
-(3, nx, ny, nz) receives −B Σ Ω^s_i c_i at every node with B > 0 (other entries are left as they
-were: read ``fout`` only where B > 0). PSM lines whose runs overflow ``runs`` take a path with a
+(3, nx, ny, nz) receives −B Σ Ω^s_i c_i at every node with B > 0 and 0 at the B = 0 nodes a PSM
+run was padded with (others are left as they were: read ``fout`` only where B > 0). PSM lines whose runs overflow ``runs`` take a path with a
 per-node B test (per UNROLL-node block). Lattice units.
 
 What keeps the z loops vectorised (each measured, see the generator): ``error_model='numpy'``

@@ -99,6 +99,8 @@ def wall_links(solid, stride):
 
 
 MAX_RUNS = 64
+#: PSM runs are padded to a multiple of this many nodes (the f64 vector width of the z loops)
+PAD = 4
 
 
 @njit(cache=True, parallel=True)
@@ -132,7 +134,43 @@ def _line_runs(solid, B, flags, runs, nruns):
                 prev = c
         if r > 0 and prev != 2:
             runs[line, r - 1, 1] = nz
-        nruns[line] = r
+        nruns[line] = _pad_psm_runs(runs, line, r) if r > 0 else r
+
+
+@njit(cache=True)
+def _pad_psm_runs(runs, line, r):
+    """Lengthen each PSM run to a multiple of PAD nodes with the B = 0 nodes after it (merging a
+    PSM run reached through a swallowed fluid run); returns the new run count. The vectorised PSM
+    loop then has no scalar remainder (PSM runs are short, ≈ 8 nodes at φ̄ 0.2); a B = 0 node
+    through the PSM update gets the fluid result (B = 0 exactly) and a zero force in ``fout``."""
+    w = 0
+    i = 0
+    while i < r:
+        k0 = runs[line, i, 0]
+        k1 = runs[line, i, 1]
+        kind = runs[line, i, 2]
+        i += 1
+        if kind == 1:
+            while True:
+                pad = (PAD - (k1 - k0) % PAD) % PAD
+                if pad == 0 or i >= r or runs[line, i, 0] != k1 or runs[line, i, 2] != 0:
+                    break
+                n0 = runs[line, i, 0]
+                n1 = runs[line, i, 1]
+                take = min(pad, n1 - n0)
+                k1 += take
+                if take < n1 - n0:
+                    runs[line, i, 0] = n0 + take
+                    break
+                i += 1
+                if i < r and runs[line, i, 0] == k1 and runs[line, i, 2] == 1:
+                    k1 = runs[line, i, 1]
+                    i += 1
+        runs[line, w, 0] = k0
+        runs[line, w, 1] = k1
+        runs[line, w, 2] = kind
+        w += 1
+    return w
 
 
 @njit(cache=True, parallel=True)
