@@ -9,6 +9,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing as mp
 import os
+import sys
 import signal
 import time
 import traceback
@@ -50,7 +51,16 @@ def execute_trial(campaign_text: str, trial_id: str, trial: int, params: dict, s
 
 
 def _worker_init(threads: int) -> None:
-    os.environ["NUMBA_NUM_THREADS"] = str(threads)
+    """Give a pool worker ``threads`` Numba threads (workers × threads = cores).
+
+    A NUMBA_NUM_THREADS the user set is an upper bound and is left as it is; the variable is
+    written only while Numba is not yet imported, because Numba refuses a changed value once its
+    thread pool has started ("Cannot set NUMBA_NUM_THREADS to a different value ...")."""
+    user = os.environ.get("NUMBA_NUM_THREADS")
+    if user is not None:
+        threads = min(threads, max(1, int(user)))
+    elif "numba" not in sys.modules:
+        os.environ["NUMBA_NUM_THREADS"] = str(threads)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the driver handles Ctrl-C
     try:

@@ -6,6 +6,7 @@ import os
 import random
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -188,3 +189,36 @@ def test_seed_derivation_is_content_addressed():
     kb = {(t.point.key(), t.trial): (t.trial_id, t.seed) for t in b}
     assert ka == kb
     assert len({s for _, s in ka.values()}) == len(ka)
+
+
+_WORKER_THREADS_PROBE = r"""
+import os, sys
+from clogcampaign.runner import _worker_init
+import numba, numpy as np
+_worker_init(int(sys.argv[1]))
+
+@numba.njit(parallel=True)
+def total(a):
+    s = 0.0
+    for i in numba.prange(a.size):
+        s += a[i]
+    return s
+
+print(total(np.ones(64)), numba.get_num_threads())
+"""
+
+
+@pytest.mark.parametrize("env, asked, expected", [("1", 2, 1), (None, 1, 1), (None, 2, 2)])
+def test_worker_threads_respect_numba_env(tmp_path, env, asked, expected):
+    """A pool worker's Numba thread count is min(asked, a user-set NUMBA_NUM_THREADS), and a
+    parallel kernel then runs: Numba refuses a NUMBA_NUM_THREADS changed after its import (the
+    tier-check runs under NUMBA_NUM_THREADS=1 failed every trial that way)."""
+    script = tmp_path / "probe.py"
+    script.write_text(_WORKER_THREADS_PROBE)
+    environ = {k: v for k, v in os.environ.items() if k != "NUMBA_NUM_THREADS"}
+    if env is not None:
+        environ["NUMBA_NUM_THREADS"] = env
+    out = subprocess.run([sys.executable, str(script), str(asked)], capture_output=True, text=True,
+                         env=environ, timeout=120)
+    assert out.returncode == 0, out.stderr.strip().splitlines()[-1:]
+    assert out.stdout.split() == ["64.0", str(expected)]
