@@ -120,7 +120,9 @@ def bootstrap_phi(x, s, m, probabilities, n_boot=1000, seed=0, method="auto", le
     ``x``, ``s``, ``m``: the combination's grouped data (distinct φ̄ values, clogs, trials).
     ``seed``: an int, a sequence of ints, or a ``numpy.random.Generator``.
     Returns a dict: ``lo``, ``hi`` (nP,), ``samples`` (n_boot, nP) if asked, ``frac_separated``,
-    ``frac_constant`` (fractions of resamples), ``frac_failed`` (non-converged fits, dropped).
+    ``frac_constant`` (fractions of resamples), ``frac_failed`` (non-converged fits, dropped),
+    ``ci_used`` (the interval computed: BCa falls back to percentile when the point estimate is not
+    finite).
     """
     x = np.asarray(x, float)
     s = np.asarray(s, float)
@@ -152,24 +154,28 @@ def bootstrap_phi(x, s, m, probabilities, n_boot=1000, seed=0, method="auto", le
     good = ~failed
     vals = phis[good]
     a = (1.0 - level) / 2.0
-    if vals.shape[0] == 0:
-        lo = hi = np.full(nP, np.nan)
-    elif ci == "bca":
+    if ci not in ("percentile", "bca"):
+        raise ValueError("ci must be 'percentile' or 'bca'")
+    ci_used = ci
+    if ci == "bca" and vals.shape[0] > 0:
         pb, psep, _, pok = estimator(x, s[None], m[None], method=method)
         point = phi_at(pb, probabilities)[0]
         if not (pok[0] and np.all(np.isfinite(point))):
-            lo = hi = np.full(nP, np.nan)
-        else:
-            alo, ahi = _bca_levels(x, cx, cy, cf, probabilities, point, vals, method, level)
-            lo = np.array([np.quantile(vals[:, j], alo[j], method="inverted_cdf") for j in range(nP)])
-            hi = np.array([np.quantile(vals[:, j], ahi[j], method="inverted_cdf") for j in range(nP)])
-    elif ci != "percentile":
-        raise ValueError("ci must be 'percentile' or 'bca'")
+            # BCa's bias correction needs a finite point estimate (β1 = 0: no φ̄ trend, φ̄_P
+            # undefined); the percentile interval of the resamples is still defined.
+            ci_used = "percentile (BCa undefined: point estimate not finite)"
+    if vals.shape[0] == 0:
+        lo = hi = np.full(nP, np.nan)
+    elif ci_used == "bca":
+        alo, ahi = _bca_levels(x, cx, cy, cf, probabilities, point, vals, method, level)
+        lo = np.array([np.quantile(vals[:, j], alo[j], method="inverted_cdf") for j in range(nP)])
+        hi = np.array([np.quantile(vals[:, j], ahi[j], method="inverted_cdf") for j in range(nP)])
     else:
         lo = np.quantile(vals, a, axis=0, method="inverted_cdf")
         hi = np.quantile(vals, 1.0 - a, axis=0, method="inverted_cdf")
     out = {"lo": lo, "hi": hi, "frac_separated": float(np.mean((sep != SEP_NONE) & ~const)),
-           "frac_constant": float(np.mean(const)), "frac_failed": float(np.mean(failed))}
+           "frac_constant": float(np.mean(const)), "frac_failed": float(np.mean(failed)),
+           "ci_used": ci_used}
     if return_samples:
         out["samples"] = phis
     return out

@@ -1,1 +1,10 @@
 import clogcampaign  # noqa: F401  (sets NUMBA_CACHE_DIR keyed by the solver sources before numba loads)
+
+from hypothesis import settings as _hyp_settings  # noqa: E402
+
+# Property tests draw the same examples on every run (CI checks out clean, with no example
+# database): a failure found once is found again, and a green run is not luck of the draw.
+# HYPOTHESIS_PROFILE=explore draws new examples for local bug hunting.
+_hyp_settings.register_profile("ci", derandomize=True)
+_hyp_settings.register_profile("explore", derandomize=False)
+_hyp_settings.load_profile(__import__("os").environ.get("HYPOTHESIS_PROFILE", "ci"))

@@ -253,13 +253,14 @@ def test_bootstrap_coverage_of_true_phi5_over_200_campaigns():
     assert 0.90 <= cover[1] <= 0.98, cover
 
 
-from hypothesis import given, settings, strategies as st  # noqa: E402
+from hypothesis import example, given, settings, strategies as st  # noqa: E402
 
 
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 8).flatmap(lambda n: st.tuples(
     st.lists(st.integers(1, 6), min_size=n, max_size=n),
     st.lists(st.floats(0, 1), min_size=n, max_size=n))))
+@example(([2, 2], [0.5, 0.5]))   # β1 = 0 exactly: BCa undefined, percentile interval used
 def test_any_outcome_pattern_gives_a_labelled_result(data):
     m_list, frac = data
     m = np.asarray(m_list, float)
