@@ -183,3 +183,20 @@ def test_demo_and_campaign_files_parse_with_their_tiers():
     assert scene_differences(demo.scene)                       # the demo is a reduced scene
     for f in sorted(root.glob("*.yaml")):
         load_campaign(f)
+
+
+def test_solver_scene_label_follows_its_numerics():
+    """solver.Scene's fidelity label is the tier its numerics are (or 'custom'); a tier name that
+    contradicts the numerics is refused naming the field."""
+    from solver.coupled.trial import Scene
+    assert Scene().fidelity == "paper"
+    assert Scene(resolution=6).fidelity == "screening"
+    assert Scene(resolution=7).fidelity == "custom"
+    assert Scene(resolution=8, fidelity="standard").fidelity == "standard"
+    assert Scene(resolution=6, fidelity="custom").fidelity == "custom"
+    with pytest.raises(ParameterError) as e:
+        Scene(resolution=6, fidelity="paper")
+    assert e.value.field == "fidelity"
+    with pytest.raises(ParameterError) as e:
+        Scene(fidelity="reduced")
+    assert e.value.field == "fidelity"

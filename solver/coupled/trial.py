@@ -69,6 +69,7 @@ from solver.coupling.injection import InjectionRegion, inject, region_solid_frac
 from solver.coupling.progress import ClogCriterion, TrialProgress
 from solver.coupling.units import LatticeUnits
 from solver.dem import DEM, DEMParams, Geometry, Material, make_state
+from solver import fidelity as _fidelity
 from solver.errors import ParameterError
 from solver.lbm import geometry as _geometry
 from solver.lbm.fluid import Fluid, check_mach, check_tau
@@ -132,7 +133,7 @@ class Scene:
     collision: str = "bgk"
     precision: str = "f64"
     stop_D: float = 200.0
-    fidelity: str = "paper"
+    fidelity: str | None = None   # tier name; None: the tier these numerics are, else "custom"
     dlvo: _dlvo.DLVOConstants = _dlvo.DLVOConstants()
     youngs_modulus: float = 5e6
     poisson: float = 0.5
@@ -176,6 +177,17 @@ class Scene:
         if int(self.health_every) < 1:
             raise ParameterError("health_every", "must be ≥ 1")
         check_tau(self.tau)
+        tier = _fidelity.tier_of(self.resolution, self.collision, self.tau, self.precision)
+        if self.fidelity is None:
+            object.__setattr__(self, "fidelity", tier or "custom")
+        elif self.fidelity in _fidelity.TIERS and tier != self.fidelity:
+            raise ParameterError("fidelity", f"{self.fidelity} sets "
+                                 f"{_fidelity.tier_numerics(self.fidelity)}, but the scene has "
+                                 f"resolution {self.resolution}, collision {self.collision}, tau "
+                                 f"{self.tau:g}, precision {self.precision}; use 'custom'")
+        elif self.fidelity not in _fidelity.TIERS and self.fidelity != "custom":
+            raise ParameterError("fidelity", f"must be one of {', '.join(_fidelity.TIERS)}, custom; "
+                                             f"got {self.fidelity!r}")
         self.material()                       # DEM ParameterErrors
         der = _scene.derive(self.point(), self._spec_view())
         # Poiseuille peak 1.5⟨v⟩ must be a low-Mach lattice velocity (raises ParameterError)
