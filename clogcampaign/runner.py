@@ -159,7 +159,9 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
                               on_corrupt=lambda tid, p: summary.corrupt.append(str(p)))
     if retry_failed:
         finished = {k: v for k, v in finished.items() if v.get("status") != "failed"}
-    pending = [t for t in all_trials if t.trial_id not in finished]
+    # breadth-first: trial 0 of every point, then trial 1, ... so a partial store covers the
+    # whole grid evenly (identity and seeds do not depend on the order)
+    pending = sorted((t for t in all_trials if t.trial_id not in finished), key=lambda t: t.trial)
     summary.done = sum(1 for r in finished.values() if r.get("status") == "done")
     summary.failed = sum(1 for r in finished.values() if r.get("status") == "failed")
     if max_trials is not None:
