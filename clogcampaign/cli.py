@@ -100,9 +100,12 @@ def plan(file, power, phi50, width, json_path):
               "(with --executor dask), e.g. '{\"cores\": 8, \"memory\": \"16GB\", \"jobs\": 4}'.")
 @click.option("--force-new", is_flag=True, help="Discard a store holding a different campaign.")
 @click.option("--retry-failed", is_flag=True, help="Rerun trials recorded as failed.")
-@click.option("--no-progress", is_flag=True)
+@click.option("--max-trials", type=click.IntRange(min=1), default=None,
+              help="Run at most this many pending trials, then stop (the rest stay pending).")
+@click.option("--no-progress", is_flag=True, help="No progress bar.")
 @_user_errors
-def run(file, store, workers, executor, scheduler, slurm, force_new, retry_failed, no_progress):
+def run(file, store, workers, executor, scheduler, slurm, force_new, retry_failed, max_trials,
+        no_progress):
     """Run (or resume) every pending trial of a campaign, then collect the dataset."""
     from .collect import collect
     from .models import get_model
@@ -132,7 +135,8 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
     mode = st.check_campaign(text, force_new=force_new)
     st.create(text, mode)
     summary = run_campaign(spec, text, st, workers=workers, executor=executor, scheduler=scheduler,
-                           slurm=slurm_opts, retry_failed=retry_failed, progress=not no_progress)
+                           slurm=slurm_opts, retry_failed=retry_failed, progress=not no_progress,
+                           max_trials=max_trials)
     for p in summary.corrupt:
         click.echo(f"warning: corrupt trial record moved aside and rerun: {p}", err=True)
     if summary.interrupted:

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 from tqdm import tqdm
 
-from . import __version__
+from .provenance import code_version
 from .expand import Trial, trials as expand_trials
 from .models import get_model
 from .spec import CampaignSpec, parse_campaign
@@ -46,7 +46,7 @@ def execute_trial(campaign_text: str, trial_id: str, trial: int, params: dict, s
         out = {"status": "failed", "clogged": False, "failure_reason": f"exception: {last}",
                "wall_time": time.perf_counter() - t0}
     out.update({"trial_id": trial_id, "trial": trial, "params": params, "seed": int(seed),
-                "model": spec.model, "code_version": __version__})
+                "model": spec.model, "code_version": code_version()})
     return out
 
 
