@@ -3,4 +3,4 @@
 Public seam (DESIGN §2): ``Scene``, ``run_trial(scene, seed, ...) -> TrialResult``.
 """
 from . import _llvm_options  # noqa: F401  (first: identical compiled code in every process)
-from .coupled.trial import Scene, TrialResult, run_trial  # noqa: F401
+from .trial.run import Scene, TrialResult, run_trial  # noqa: F401

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from solver.coupled import bench
+from solver.coupling import bench
 
 SWITCHES = {"no_dlvo", "minimal_n_sub", "early_stop_on_clog", "no_wall_work", "particle_work_2N",
             "particle_work_2x_domain", "dlvo_pairs_within_cutoff"}

@@ -6,9 +6,9 @@ import numba
 import numpy as np
 import pytest
 
-import solver.coupled.system as system
-from solver.coupled.bench import _fill
-from solver.coupled.trial import Scene, Trial
+import solver.coupling.system as system
+from solver.coupling.bench import _fill
+from solver.trial.run import Scene, Trial
 
 SCENE = dict(w_d=1.8, St=0.1, phi=0.2, stop_D=200.0, resolution=6, h_d=6.0, l_d=8.0,
              ridge_count=2)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from solver import dlvo
-from solver.scene import mean_velocity_from_gradient, pressure_gradient
+from solver.trial.derive import mean_velocity_from_gradient, pressure_gradient
 from solver.verification import coupled as C
 from solver.verification.registry import cases
 

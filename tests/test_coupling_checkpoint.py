@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from solver.coupling.checkpoint import CheckpointError, dumps, loads
-from solver.coupling.injection import InjectionRegion, inject
+from solver.trial.checkpoint import CheckpointError, dumps, loads
+from solver.trial.injection import InjectionRegion, inject
 
 
 def _same_array(a, b):

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from solver.coupling.health import (check_finite, check_mach, check_overlap, diagnose,
+from solver.trial.health import (check_finite, check_mach, check_overlap, diagnose,
                                     lattice_mach, max_overlaps)
 
 R, H = 0.5, 15.0

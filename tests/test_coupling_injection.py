@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from solver.coupling.injection import (PHI_CAP, InjectionRegion, inject, region_solid_fraction,
+from solver.trial.injection import (PHI_CAP, InjectionRegion, inject, region_solid_fraction,
                                        sphere_volume_in_slab)
 from solver.errors import ParameterError
 

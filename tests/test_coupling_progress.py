@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from solver.coupling.checkpoint import dumps, loads
-from solver.coupling.progress import (CLOGGED, FLOWING, STALLED, ClogCriterion, TrialProgress,
+from solver.trial.checkpoint import dumps, loads
+from solver.trial.progress import (CLOGGED, FLOWING, STALLED, ClogCriterion, TrialProgress,
                                       moving_mean_velocity)
 from solver.errors import ParameterError
 

@@ -188,7 +188,7 @@ def test_demo_and_campaign_files_parse_with_their_tiers():
 def test_solver_scene_label_follows_its_numerics():
     """solver.Scene's fidelity label is the tier its numerics are (or 'custom'); a tier name that
     contradicts the numerics is refused naming the field."""
-    from solver.coupled.trial import Scene
+    from solver.trial.run import Scene
     assert Scene().fidelity == "paper"
     assert Scene(resolution=6).fidelity == "screening"
     assert Scene(resolution=7).fidelity == "custom"

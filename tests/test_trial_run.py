@@ -1,4 +1,4 @@
-"""run_trial (solver.coupled.trial) on small, coarse test cells (d/δx = 6, reduced h, l, D̄;
+"""run_trial (solver.trial.run) on small, coarse test cells (d/δx = 6, reduced h, l, D̄;
 so these are checks of the machinery and of outcomes that must hold at any resolution, not of
 the paper's numbers). Single-threaded: the machine is shared."""
 import json
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from solver import Scene, TrialResult, run_trial
-from solver.coupled.trial import Trial
+from solver.trial.run import Trial
 from solver.dem import make_state
 from solver.errors import ParameterError
 
@@ -239,7 +239,7 @@ def test_progress_callback_and_snapshots():
 
 def test_scene_from_campaign_matches_the_scene_derivation():
     from clogcampaign.spec import SceneSpec
-    from solver.scene import derive
+    from solver.trial.derive import derive
     spec = SceneSpec(resolution=6, h_d=6, l_d=12, stop_D=14, fidelity="screening",
                      ridge={"count": 3})
     params = {"w_d": 3.0, "phi": 0.15, "St": 0.3, "Ad_w": 0.0, "Ad_p": 0.0, "mu": 1.0}

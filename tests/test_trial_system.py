@@ -1,11 +1,11 @@
-"""CoupledSystem (solver.coupled.system): momentum conservation of the join, the partial PSM-flag
+"""CoupledSystem (solver.coupling.system): momentum conservation of the join, the partial PSM-flag
 update against the LBM's full rescan, compaction. Runs single-threaded (the machine is shared:
 tiny parallel regions on an oversubscribed core cost milliseconds each)."""
 import numba
 import numpy as np
 import pytest
 
-from solver.coupled.system import CoupledSystem
+from solver.coupling.system import CoupledSystem
 from solver.coupling.units import LatticeUnits
 from solver.dem import make_state
 

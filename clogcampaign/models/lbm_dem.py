@@ -27,7 +27,7 @@ def check(spec) -> None:
 
 def derive(spec, params: dict) -> dict:
     from solver.errors import ParameterError
-    from solver.scene import derive as _derive
+    from solver.trial.derive import derive as _derive
     try:
         return _derive(params, spec.scene)
     except ParameterError as exc:

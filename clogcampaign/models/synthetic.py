@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from solver.scene import mean_velocity_from_stokes, mean_velocity_from_gradient
+from solver.trial.derive import mean_velocity_from_stokes, mean_velocity_from_gradient
 
 NAME = "synthetic-logistic"
 FIDELITY = "synthetic"

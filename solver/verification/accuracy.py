@@ -25,9 +25,9 @@ verification function (nothing is re-implemented here):
   units as δt ∝ ν*δx² grows.
 
 Cost: :func:`step_cost` times coupled LBM steps of the paper's test cell (w/d 1.8, h/d 15, l/d
-20, 5 ridges, St 0.1) filled at φ̄ = 0.2 (:func:`solver.coupled.bench._fill`), and projects the
+20, 5 ridges, St 0.1) filled at φ̄ = 0.2 (:func:`solver.coupling.bench._fill`), and projects the
 paper's reference trial (D̄ = 200): steps = D̄ d/(⟨v⟩ δt) (``lbm_steps_estimate`` of
-:func:`solver.scene.derive`, δt = ν* δx²/ν) × seconds per step. A configuration the Scene
+:func:`solver.trial.derive.derive`, δt = ν* δx²/ν) × seconds per step. A configuration the Scene
 refuses (lattice Mach bound) is recorded as refused, not raised.
 
 :func:`run_accuracy` runs the grid (errors and/or cost separately, so the cost can be re-timed
@@ -216,7 +216,7 @@ TOLERANCES = {"sphere_drag": 0.05, "poiseuille": 0.01, "lubrication": 0.10, "equ
 def reference_scene(resolution: int, collision: str = "bgk", tau: float = 1.0,
                     precision: str = "f64", phi: float = COST_PHI):
     """The reference trial's Scene at this configuration (raises ParameterError if refused)."""
-    from solver.coupled.trial import Scene
+    from solver.trial.run import Scene
     return Scene(phi=phi, resolution=int(resolution), tau=float(tau), collision=collision,
                  precision=precision, **REFERENCE_TRIAL)
 
@@ -231,8 +231,8 @@ def step_cost(resolution: int, collision: str = "bgk", tau: float = 1.0, precisi
     """Seconds per coupled LBM step on the test cell filled at φ̄ = 0.2 (median over ``steps``
     single timed steps after ``warm`` untimed ones, which include the compilation), and the
     projected reference-trial time. Raises ParameterError for a refused configuration."""
-    from solver.coupled.bench import _fill
-    from solver.coupled.trial import Trial
+    from solver.coupling.bench import _fill
+    from solver.trial.run import Trial
     _check(resolution, collision, tau, precision)
     sc = reference_scene(resolution, collision, tau, precision)
     tr = Trial(sc, seed)

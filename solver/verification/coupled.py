@@ -1,7 +1,7 @@
 """Verification cases of the coupled LBM–DEM solver (issue 5, "Verification" items 1–5; paper
 §2.3 figures 3, 4, 5 and §3.4 figure 11).
 
-Every case runs the real :class:`solver.coupled.system.CoupledSystem` (PSM fluid + DEM + Coupler);
+Every case runs the real :class:`solver.coupling.system.CoupledSystem` (PSM fluid + DEM + Coupler);
 nothing is replaced by a drag law. The physical scene is the paper's (DESIGN §3): water
 (ρ_f = 1000 kg m⁻³, ν = 1e-6 m² s⁻¹), ρ_p/ρ_f = 3.5, d = 5 µm, ν* = 1/6 (τ = 1, BGK), so
 δx = d/N and δt = ν* δx²/ν (N = d/δx, the "resolution"). SI units unless a name ends in ``_lu``.
@@ -33,13 +33,13 @@ import time
 import numpy as np
 
 from solver import dlvo
-from solver.coupled.system import CoupledSystem
+from solver.coupling.system import CoupledSystem
 from solver.coupling.units import LatticeUnits
 from solver.errors import ParameterError
 from solver.dem import DEM, DEMParams, Geometry, Material, make_state, choose_n_sub
 from solver.lbm.fluid import Fluid
 from solver.lbm.geometry import flat_channel, test_cell
-from solver.scene import lattice_time_step, mean_velocity_from_gradient, pressure_gradient
+from solver.trial.derive import lattice_time_step, mean_velocity_from_gradient, pressure_gradient
 from . import dem as _dem
 from . import stokes_pair as _sp
 from .dem import Record, D, RHO_F, NU, RHO_RATIO, SIGMA

@@ -11,10 +11,10 @@ Every record's ``details`` carries ``n_sub`` and ``n_sub_reason`` (the bound tha
 :func:`solver.dem.substep.choose_n_sub` via the scene), the largest overlaps / d, the fluid mass
 drift, the energy measures and the wall time.
 
-Coupled trial cases (:func:`_run_monitored`): a :class:`solver.coupled.trial.Trial` of a reduced
+Coupled trial cases (:func:`_run_monitored`): a :class:`solver.trial.run.Trial` of a reduced
 scene whose full health check runs every ``health_every`` = 20 steps and is wrapped to record, at
 each check, the relative fluid-mass drift, the largest particle–particle and particle–wall
-overlap (``solver.coupling.health.max_overlaps``), the fluid kinetic energy ½Σρ|u|² (lattice
+overlap (``solver.trial.health.max_overlaps``), the fluid kinetic energy ½Σρ|u|² (lattice
 units) and the largest particle speed. The horizon is a step count: the case sets the trial's
 step limit (``Trial.max_steps``) to it and a stop D̄ far beyond, so a trial that survives its
 horizon ends with the trial's own "step limit … reached" diagnosis — here the *expected* end; any
@@ -36,10 +36,10 @@ import time
 import numpy as np
 
 from solver import dlvo as _dlvo
-from solver.coupled.system import CoupledSystem
-from solver.coupled.trial import Scene, Trial
-from solver.coupling import health as _health
-from solver.coupling.injection import inject, region_solid_fraction, PHI_CAP
+from solver.coupling.system import CoupledSystem
+from solver.trial.run import Scene, Trial
+from solver.trial import health as _health
+from solver.trial.injection import inject, region_solid_fraction, PHI_CAP
 from solver.coupling.units import LatticeUnits
 from solver.dem import DEMParams, Material, make_state
 from solver.dem.substep import choose_n_sub
@@ -531,7 +531,7 @@ def outlet_contact(resolution=5, shape=(15, 15, 20), v=0.02, overlap_d=0.004, A1
 # 8. injection into a nearly full region
 # ---------------------------------------------------------------------------------------------
 def _paper_region(sc: Scene):
-    from solver.coupling.injection import InjectionRegion
+    from solver.trial.injection import InjectionRegion
     cell = sc.cell()
     dx = sc.derived["dx_si"]
     return InjectionRegion.channel(cell.w_lu * dx, cell.a_lu * dx, cell.ny * dx, cell.nz * dx,

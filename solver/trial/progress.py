@@ -84,7 +84,7 @@ class TrialProgress:
     ``step(t, dt, z, vel)`` with the time at the end of the step, the step length and the present
     particles' z (n,) and velocities (n, 3). ``sample(t)`` appends one row to the series (call it
     every K steps). ``state_dict()`` / ``from_state_dict()`` round-trip it through
-    :mod:`solver.coupling.checkpoint` bit-exactly.
+    :mod:`solver.trial.checkpoint` bit-exactly.
     """
 
     def __init__(self, d: float, v_ref: float, criterion: ClogCriterion = ClogCriterion()):

@@ -62,11 +62,11 @@ import time
 import numba
 import numpy as np
 
-from solver.coupling.injection import InjectionRegion, inject
+from solver.trial.injection import InjectionRegion, inject
 from solver.dem import DEM, DEMParams, make_state
 from solver.dem.cells import find_pairs
 from solver.lbm.fluid import Fluid
-from .trial import Scene, Trial, run_trial
+from solver.trial.run import Scene, Trial, run_trial
 
 ROUNDS = 3                       # alternating rounds of each with/without pair (best of)
 MIN_S = 0.05                     # each timed call of a small kernel repeats for at least this

@@ -2,7 +2,7 @@
 
 ``Scene`` (frozen) holds a grid point (w/d, φ̄, St or G, Ad_w or A132, Ad_p or A131, μ, d), the
 scene block of the campaign and the solver options; its derived SI/lattice values
-(:func:`solver.scene.derive`) are computed and validated when it is built, so unphysical input
+(:func:`solver.trial.derive.derive`) are computed and validated when it is built, so unphysical input
 raises :class:`~solver.errors.ParameterError` before any step.
 
 ``run_trial(scene, seed, *, progress=None, checkpoint=None, snapshot=None) -> TrialResult``
@@ -17,14 +17,14 @@ Each loop iteration (one LBM step):
 
 1. injection, every K steps (K = steps for the suspension to move ``inject_every_d`` = 0.05 d at
    ⟨v⟩): random non-overlapping positions in z ∈ [l/10, l/5] topping the region's φ̄ up to the
-   target (:func:`solver.coupling.injection.inject`, centre count); new particles start at the
+   target (:func:`solver.trial.injection.inject`, centre count); new particles start at the
    ε-weighted local fluid velocity. While the region is saturated (random sequential addition
    jammed) K doubles, up to 16×, and returns to its base value at the first unsaturated call;
 2. :meth:`CoupledSystem.step`: map → scatter → LBM → gather → n_sub DEM sub-steps → removal at
    the outlet z ≥ l (exit times stamped by the DEM); the particle also gets G V_p ẑ
    (``pressure_force``): the body force stands for a pressure gradient, which acts on the
    particle's volume as well as on the fluid;
-3. :class:`~solver.coupling.progress.TrialProgress`: exit stamps, D̄ (3.1) from the moving
+3. :class:`~solver.trial.progress.TrialProgress`: exit stamps, D̄ (3.1) from the moving
    particles, clog state (criterion of that module: no exit and no δ advance of the moving front
    over W = ``clog_window_d`` d/⟨v⟩ while the channel is occupied);
 4. cheap health checks each step (finite particle state and hydrodynamic force, particle
@@ -48,7 +48,7 @@ past the stop is at most W. A step limit of ``max_steps_factor`` × (nominal ste
 + one transit of the cell) ends the trial as ``failed`` (it did not reach its D̄: no outcome).
 
 Checkpoints hold the whole state (populations, DEM, progress, the Generator, counters) through
-:mod:`solver.coupling.checkpoint`; a run resumed from one gives a bit-identical result to one never
+:mod:`solver.trial.checkpoint`; a run resumed from one gives a bit-identical result to one never
 interrupted (same machine and thread count). The solver does no file I/O.
 """
 from __future__ import annotations
@@ -62,18 +62,18 @@ from types import SimpleNamespace
 import numpy as np
 
 from solver import dlvo as _dlvo
-from solver import scene as _scene
-from solver.coupling import checkpoint as _ckpt
-from solver.coupling import health as _health
-from solver.coupling.injection import InjectionRegion, inject, region_solid_fraction, PHI_CAP
-from solver.coupling.progress import ClogCriterion, TrialProgress
+from solver.trial import derive as _scene
+from solver.trial import checkpoint as _ckpt
+from solver.trial import health as _health
+from solver.trial.injection import InjectionRegion, inject, region_solid_fraction, PHI_CAP
+from solver.trial.progress import ClogCriterion, TrialProgress
 from solver.coupling.units import LatticeUnits
 from solver.dem import DEM, DEMParams, Geometry, Material, make_state
 from solver import fidelity as _fidelity
 from solver.errors import ParameterError
 from solver.lbm import geometry as _geometry
 from solver.lbm.fluid import Fluid, check_mach, check_tau
-from .system import CoupledSystem
+from solver.coupling.system import CoupledSystem
 
 SOLVER_VERSION = "solver.coupled/1"
 MAX_SERIES = 200
@@ -233,7 +233,7 @@ class Scene:
         return cls(**kw)
 
     def point(self) -> dict:
-        """The grid point in :func:`solver.scene.derive`'s form."""
+        """The grid point in :func:`solver.trial.derive.derive`'s form."""
         p = {"w_d": self.w_d, "phi": self.phi, "mu": self.mu, "d": self.d}
         if self.G is not None:
             p["G"] = self.G

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 
 def mean_velocity_from_stokes(St: float, nu: float, density_ratio: float, d: float) -> float:
@@ -81,7 +81,7 @@ def derive(point: dict, scene) -> dict:
 
 def material(point: dict, scene):
     """The DEM material of a point: scene.dem constants, μ from the grid, ρ_p = ratio × ρ_f."""
-    from .dem.materials import Material
+    from ..dem.materials import Material
     m = scene.dem
     return Material(youngs=m.youngs_modulus, poisson=m.poisson, restitution=m.restitution,
                     friction=float(point.get("mu", 1.0)), density=scene.density_ratio * scene.rho_f)
@@ -89,8 +89,8 @@ def material(point: dict, scene):
 
 def _substeps(point: dict, scene, d: float, v: float, dt: float, derived: dict) -> dict:
     """n_sub (DEM sub-steps per LBM step) and the bound that chose it (DESIGN §4)."""
-    from .dem.substep import choose_n_sub
-    from .dlvo import DLVOConstants
+    from ..dem.substep import choose_n_sub
+    from ..dlvo import DLVOConstants
     n_sub, reason = choose_n_sub(derived["Ad_w"], dt, d, v, hamaker_wall=derived["A132"],
                                  hamaker_pair=derived["A131"], material=material(point, scene),
                                  constants=DLVOConstants(**_dlvo_constants(scene)))
@@ -98,7 +98,7 @@ def _substeps(point: dict, scene, d: float, v: float, dt: float, derived: dict) 
 
 
 def _electrostatics(point: dict, scene, d: float, v: float) -> dict:
-    from . import dlvo  # the DLVO module (issue 4)
+    from .. import dlvo  # the DLVO module (issue 4)
 
     consts = _dlvo_constants(scene)
     out = {}

@@ -1,59 +1,18 @@
-"""``clog``: the command-line interface (click).
-
-Every error a user can cause prints one line naming the field and exits with status 2, before
-anything is written.
-"""
+"""``clog`` campaign commands: plan, run, status, collect."""
 from __future__ import annotations
 
-import functools
 import json
 import sys
 from pathlib import Path
 
 import click
 
-from .errors import CampaignError
-
-
-def _user_errors(func):
-    """Turn CampaignError / solver ParameterError into a one-line message and exit code 2."""
-
-    @functools.wraps(func)
-    def wrapper(*args, **kwargs):
-        try:
-            return func(*args, **kwargs)
-        except CampaignError as exc:
-            click.echo(f"error: {exc.one_line()}", err=True)
-            sys.exit(2)
-        except Exception as exc:
-            from solver.errors import ParameterError
-            if isinstance(exc, ParameterError):
-                click.echo(f"error: {' '.join(str(exc).split())}", err=True)
-                sys.exit(2)
-            raise
-
-    return wrapper
-
-
-@click.group()
-@click.version_option(package_name="clogcampaign")
-def main():
-    """clog: clogging campaigns with the coupled LBM–DEM method of Di Vaira et al. (2023)."""
-
+from ..errors import CampaignError
+from .common import load_campaign_file, main, open_store, store_for, user_errors
 
 #: Derived columns ``clog plan`` prints (all of them go to --json).
 PLAN_COLUMNS = ("v_mean_si", "St", "G_si", "Ad_w", "Ad_p", "A132", "A131", "tau", "dt_si", "v_mean_lu",
                 "mach_lu", "n_sub", "lbm_steps_estimate", "est_trial_s", "P_true")
-
-
-def _load(file):
-    from .spec import load_campaign
-    return load_campaign(file)
-
-
-def _store_for(spec, store):
-    from .store import Store, default_store
-    return Store(Path(store) if store else default_store(spec.name))
 
 
 @main.command()
@@ -63,11 +22,11 @@ def _store_for(spec, store):
 @click.option("--phi50", type=float, default=None, help="Guessed φ̄50 for --power.")
 @click.option("--width", type=float, default=None, help="Guessed logistic width s for --power.")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
-@_user_errors
+@user_errors
 def plan(file, power, phi50, width, json_path):
     """Show grid points, trials and derived parameters of a campaign (writes nothing)."""
-    from .plan import plan_table, power_table
-    spec, text = _load(file)
+    from ..plan import plan_table, power_table
+    spec, text = load_campaign_file(file)
     if power:
         table = power_table(spec, phi50, width)
         click.echo(table.to_string(index=False))
@@ -103,14 +62,14 @@ def plan(file, power, phi50, width, json_path):
 @click.option("--max-trials", type=click.IntRange(min=1), default=None,
               help="Run at most this many pending trials, then stop (the rest stay pending).")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
-@_user_errors
+@user_errors
 def run(file, store, workers, executor, scheduler, slurm, force_new, retry_failed, max_trials,
         no_progress):
     """Run (or resume) every pending trial of a campaign, then collect the dataset."""
-    from .collect import collect
-    from .models import get_model
-    from .runner import run_campaign
-    spec, text = _load(file)
+    from ..collect import collect
+    from ..models import get_model
+    from ..runner import run_campaign
+    spec, text = load_campaign_file(file)
     if executor != "dask" and (scheduler or slurm):
         raise CampaignError("--executor", "--scheduler/--slurm need --executor dask")
     if scheduler and slurm:
@@ -129,9 +88,9 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
             raise CampaignError("--executor", "dask is not installed; pip install '.[dask]'") from None
     model = get_model(spec.model)
     model.check(spec)
-    from .plan import derive_all
+    from ..plan import derive_all
     derive_all(spec)  # impossible parameters are refused before anything is written
-    st = _store_for(spec, store)
+    st = store_for(spec, store)
     mode = st.check_campaign(text, force_new=force_new)
     st.create(text, mode)
     summary = run_campaign(spec, text, st, workers=workers, executor=executor, scheduler=scheduler,
@@ -149,43 +108,23 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
                + f"; dataset {st.root / 'dataset.nc'}")
 
 
-def _open_store(dir_):
-    from .spec import parse_campaign
-    from .store import Store
-    st = Store(Path(dir_))
-    text = st.campaign_text()
-    return parse_campaign(text, source=str(st.campaign_file)), text, st
-
-
 @main.command()
 @click.argument("dir", type=click.Path(file_okay=False))
-@_user_errors
+@user_errors
 def status(dir):
     """Done / failed / running / pending trials per axis value of a store."""
-    from .status import status_table
-    spec, text, st = _open_store(dir)
+    from ..status import status_table
+    spec, text, st = open_store(dir)
     click.echo(status_table(spec, st))
 
 
 @main.command()
 @click.argument("dir", type=click.Path(file_okay=False))
-@_user_errors
+@user_errors
 def collect(dir):
     """Write DIR/dataset.nc from the finished trial records."""
-    from .collect import collect as _collect
-    spec, text, st = _open_store(dir)
+    from ..collect import collect as _collect
+    spec, text, st = open_store(dir)
     ds = _collect(spec, text, st)
     n = {s: int((ds["status"] == s).sum()) for s in ("done", "failed", "pending")}
     click.echo(f"{st.root / 'dataset.nc'}: {n['done']} done, {n['failed']} failed, {n['pending']} pending")
-
-
-def _register_optional():
-    """Commands whose implementation lives in other modules of this package."""
-    from . import cli_extra
-    cli_extra.register(main)
-
-
-_register_optional()
-
-if __name__ == "__main__":
-    main()

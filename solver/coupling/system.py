@@ -62,7 +62,7 @@ particles, remapping contact-history partners), :meth:`fluid_velocity_si`,
 :meth:`local_fluid_velocity_si` (ε-weighted mean fluid velocity over the nodes spheres would
 cover, SI: the velocity an injected particle starts with), :meth:`solid_fraction` (dense ε of the
 last map), :meth:`state_dict` / :meth:`load_state_dict` (bit-exact checkpoint content for
-:mod:`solver.coupling.checkpoint`; the node map is not stored: B and u_s are rebuilt from the
+:mod:`solver.trial.checkpoint`; the node map is not stored: B and u_s are rebuilt from the
 particles at the next step, which is what an uninterrupted run does too).
 """
 from __future__ import annotations

@@ -1,0 +1,170 @@
+"""``clog`` solver commands: verify, trial, bench."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from ..errors import CampaignError
+from .common import main, user_errors
+
+
+@main.command()
+@click.option("--quick", is_flag=True, help="Only the quick cases.")
+@click.option("--only", "group", type=click.Choice(["lbm", "dem", "coupled", "stability"]), default=None)
+@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
+              help="Also draw the verification plots (e.g. figure 5 trajectories) into DIR.")
+@user_errors
+def verify(quick, group, json_path, plots_dir):
+    """Run the verification cases; print case, value, reference, tolerance, pass."""
+    from solver.verification import run_cases
+    records = run_cases(group, quick=quick)
+    if not records:
+        raise CampaignError("--only", f"no verification cases registered for {group or 'any group'}")
+    w = max(len(r.name) for r in records)
+    click.echo(f"{'case':<{w}}  {'group':<9} {'value':>12} {'reference':>12} {'tolerance':>10} units  pass")
+    for r in records:
+        click.echo(f"{r.name:<{w}}  {r.group:<9} {r.value:>12.5g} {r.reference:>12.5g} "
+                   f"{r.tolerance:>10.3g} {r.units:<5}  {'yes' if r.passed else 'NO'}")
+    if json_path:
+        Path(json_path).write_text(json.dumps([r.as_dict() for r in records], indent=1, default=float))
+    if plots_dir:
+        from analysis import coupled_plots, verification_plots
+        Path(plots_dir).mkdir(parents=True, exist_ok=True)
+        paths = [p for plot in (verification_plots.plot_figure4, verification_plots.plot_figure5,
+                                coupled_plots.plot_coupled)
+                 for p in plot(records, Path(plots_dir))]
+        for p in paths:
+            click.echo(f"plot: {p}")
+    n_fail = sum(not r.passed for r in records)
+    click.echo(f"{len(records) - n_fail} passed, {n_fail} failed")
+    sys.exit(1 if n_fail else 0)
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("--point", "assignments", multiple=True, metavar="AXIS=VALUE",
+              help="Grid value of an axis (repeat); axes with one value need none.")
+@click.option("--trial", "trial_index", type=click.IntRange(0), default=0, show_default=True,
+              help="Trial index: same seed as that trial of the campaign.")
+@click.option("--vtk", "vtk_dir", type=click.Path(file_okay=False), default=None,
+              help="Write ParaView output (particles .vtu, fluid .vti, trial.pvd) here.")
+@click.option("--every", type=click.IntRange(1), default=1000, show_default=True,
+              help="LBM steps between VTK snapshots.")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
+@user_errors
+def trial(file, assignments, trial_index, vtk_dir, every, json_path):
+    """Run one trial of a campaign point (optionally with VTK output) and print its outcome."""
+    from ..single import run_single
+    rec, info = run_single(file, assignments, trial_index, vtk_dir, every)
+    for k, v in info.items():
+        click.echo(f"{k}: {v}")
+    keys = ("status", "clogged", "failure_reason", "D_clog", "t_clog", "D_end", "t_end",
+            "phi_achieved", "n_sub", "n_sub_reason", "wall_time")
+    for k in keys:
+        if k in rec:
+            click.echo(f"{k}: {rec[k]}")
+    if json_path:
+        Path(json_path).write_text(json.dumps(rec, indent=1, default=float))
+
+@main.group()
+def bench():
+    """Benchmarks: ratios against baselines measured in the same run."""
+
+def _bench_out(rows, json_path):
+    import pandas as pd
+    with pd.option_context("display.width", 200, "display.max_columns", 30,
+                           "display.float_format", "{:.4g}".format):
+        click.echo(pd.DataFrame(rows).to_string(index=False))
+    if json_path:
+        Path(json_path).write_text(json.dumps(rows, indent=1, default=float))
+
+benchmarks = {  # name: (module with run_benchmark(quick) -> list[dict], help)
+    "lbm": ("solver.lbm.bench",
+            "MLUPS of the LBM kernel vs the memory-bandwidth roofline (and lbmpy if installed)."),
+    "dem": ("solver.dem.bench", "Contact-search cost vs particle count (cell lists vs brute force)."),
+    "trial": ("solver.coupling.bench",
+              "Coupled step cost breakdown (LBM, mapping, DEM, DLVO) vs the bare LBM, and the "
+              "issue-7 switch timings (with/without on the same state), same run."),
+}
+
+def _bench_command(name, module, help_text):
+    @bench.command(name, help=help_text)
+    @click.option("--quick", is_flag=True)
+    @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
+    @user_errors
+    def command(quick, json_path):
+        import importlib
+        _bench_out(importlib.import_module(module).run_benchmark(quick=quick), json_path)
+
+for name, (module, help_text) in benchmarks.items():
+    _bench_command(name, module, help_text)
+
+@bench.command("accuracy")
+@click.option("--quick", is_flag=True, help="Small subset: d/δx 6, 10; BGK τ 1, TRT τ 1.5; f64; LBM cases.")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False), default=None,
+              help="Pareto plot (.png/.pdf/.svg); with --doc defaults to the page's name + .png.")
+@click.option("--doc", "doc_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the generated page (docs/speed-vs-error.md).")
+@click.option("--budget", "budget_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the tier error budgets (clogcampaign/data/fidelity_budget.json).")
+@click.option("--errors-from", "errors_from", type=click.Path(dir_okay=False), default=None,
+              help="Reuse the errors of an earlier --json; measure only the cost.")
+@user_errors
+def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from):
+    """Error of the clogging-relevant verification cases vs cost (s/step, projected trial)."""
+    import datetime
+    import os
+    import numba
+    from ..provenance import commit_with_dirty, machine_description
+    from analysis import accuracy_plots as ap
+    from solver.verification import accuracy as acc
+    if plot_path and Path(plot_path).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise CampaignError("--plot", f"{plot_path}: suffix must be .png, .pdf or .svg")
+    old = None
+    if errors_from:
+        try:
+            old = json.loads(Path(errors_from).read_text())
+        except (OSError, ValueError) as exc:
+            raise CampaignError("--errors-from", f"{errors_from}: not a readable JSON file ({exc})")
+        need = {"case", "resolution", "collision", "tau", "precision", "error"}
+        if not (isinstance(old, list) and old and all(isinstance(r, dict) and need <= set(r) for r in old)):
+            raise CampaignError("--errors-from", f"{errors_from}: must be a non-empty list of records "
+                                                 f"with keys {', '.join(sorted(need))}")
+        configs = sorted({ap.config_key(r) for r in old})
+        cases = ap.cases_of(old)
+    else:
+        configs, cases = None, None
+    load0 = os.getloadavg()
+    records = acc.run_accuracy(cases=cases, quick=quick, errors_from=old, configs=configs,
+                               progress=lambda s: click.echo(s, err=True))
+    load = os.getloadavg()
+    click.echo(ap.text_table(records))
+    if json_path:
+        Path(json_path).write_text(json.dumps(records, indent=1, default=float))
+    budgets = acc.tier_budgets(records)
+    if budget_path:
+        Path(budget_path).write_text(json.dumps(budgets, indent=1, default=float))
+    if plot_path and not doc_path:
+        ap.plot_pareto(records, budgets, plot_path)
+    if doc_path:
+        threads_err = sorted({r["details"].get("numba_threads") for r in records
+                              if isinstance(r.get("details"), dict) and "numba_threads" in r["details"]})
+        meta = {"command": "clog bench accuracy" + (" --quick" if quick else "")
+                + (f" --errors-from {errors_from}" if errors_from else ""),
+                "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+                "commit": commit_with_dirty("solver"), "machine": machine_description(),
+                "cpu_count": os.cpu_count(),
+                "numba_threads_errors": ", ".join(map(str, threads_err)) or "not recorded",
+                "numba_threads_cost": numba.get_num_threads(),
+                "loadavg_cost": "{:.2f} {:.2f} {:.2f} before, {:.2f} {:.2f} {:.2f} after the cost run "
+                                "(1, 5, 15 min)".format(*load0, *load),
+                "errors_source": f"reused from {errors_from}" if errors_from else "this run",
+                "cost_steps": "median of 20 single timed coupled steps after 5 warm-up steps; the smallest "
+                              "of 2 round-robin passes over all configurations",
+                "definitions": acc.DEFINITIONS}
+        ap.write_page(records, budgets, doc_path, meta, png_path=plot_path)
+        click.echo(f"page: {doc_path}")
