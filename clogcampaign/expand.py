@@ -80,13 +80,23 @@ def trial_seed(campaign_seed: int, trial_id: str) -> int:
     return int(ss.generate_state(1, dtype=np.uint64)[0])
 
 
+def seed_key(spec: CampaignSpec, point: Point, trial: int, trial_id: str) -> str:
+    """The hex key a trial's seed derives from: its identity (``seeds: trial``), or the hash of
+    (model, point, trial index) alone (``seeds: point``: independent of the scene)."""
+    if spec.seeds == "point":
+        payload = {"model": spec.model, "point": point.params, "trial": trial}
+        return hashlib.sha256(canonical_json(payload).encode()).hexdigest()
+    return trial_id
+
+
 def trials(spec: CampaignSpec) -> list[Trial]:
     """Every trial of the campaign, point-major."""
     out = []
     for p in points(spec):
         for t in range(spec.trials):
             tid = trial_identity(spec, p, t)
-            out.append(Trial(point=p, trial=t, trial_id=tid, seed=trial_seed(spec.seed, tid)))
+            seed = trial_seed(spec.seed, seed_key(spec, p, t, tid))
+            out.append(Trial(point=p, trial=t, trial_id=tid, seed=seed))
     return out
 
 

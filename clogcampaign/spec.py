@@ -226,6 +226,11 @@ class CampaignSpec(_Strict):
     scene: SceneSpec = SceneSpec()
     grid: dict[str, AxisValue]
     zip: list[list[str]] = []
+    #: what a trial's seed derives from: "trial" (default) — its whole identity (model, scene,
+    #: point, index), so any change of the scene reseeds; "point" — the model, grid point and
+    #: trial index only, so campaigns that differ only in their scene (ablations, tiers) inject
+    #: from the same random stream, trial for trial.
+    seeds: Literal["trial", "point"] = "trial"
 
     @field_validator("name")
     @classmethod

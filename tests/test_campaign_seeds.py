@@ -1,0 +1,32 @@
+"""``seeds:`` — what a trial's seed derives from (clogcampaign.expand.seed_key)."""
+from clogcampaign.expand import trials
+from clogcampaign.spec import parse_campaign
+
+BASE = """
+name: s
+seed: 5
+trials: 3
+scene: {{fidelity: screening, stop_D: {stop}}}
+grid: {{w_d: 1.8, phi: [0.1, 0.2]}}
+{extra}
+"""
+
+
+def _trials(stop, extra=""):
+    return trials(parse_campaign(BASE.format(stop=stop, extra=extra)))
+
+
+def test_default_seeds_follow_the_whole_identity():
+    a, b = _trials(10), _trials(20)
+    assert [t.trial_id for t in a] != [t.trial_id for t in b]
+    assert all(x.seed != y.seed for x, y in zip(a, b))
+    assert [t.seed for t in _trials(10, "seeds: trial")] == [t.seed for t in a]
+
+
+def test_point_seeds_are_shared_by_campaigns_that_differ_only_in_the_scene():
+    a, b = _trials(10, "seeds: point"), _trials(20, "seeds: point")
+    assert [t.trial_id for t in a] != [t.trial_id for t in b]     # different trials ...
+    assert [t.seed for t in a] == [t.seed for t in b]             # ... same injection streams
+    assert len({t.seed for t in a}) == len(a)                     # distinct within a campaign
+    # the trial identity does not depend on the key (a store of either keeps its trial ids)
+    assert [t.trial_id for t in a] == [t.trial_id for t in _trials(10)]
