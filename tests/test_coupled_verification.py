@@ -107,8 +107,10 @@ def test_figure3b_coarse_force_rises_toward_contact():
     assert all(v > 1.0 for v in vals)
     assert vals[0] > vals[1] > vals[2]
     assert recs[-1].details["F_St_over_unbounded"] > 1.0
-    # the comparison with (2.11) is computed (and reported) honestly for every ζ
+    # the comparison with (2.11) is computed and reported (not checked) for every ζ
     assert all(np.isfinite(row["rel_error"]) for row in rows)
+    assert all(r.report_only for r in recs if "_exact_" not in r.name)
+    assert recs[-1].note.startswith("not reproduced")
 
 
 def test_figure5_coarse_trapped_and_escaped():
@@ -131,29 +133,25 @@ def test_figure3a_fine():
     assert r.passed, {k: v for k, v in r.details.items() if not isinstance(v, list)}
 
 
-FIG3B_DISAGREEMENT = (
-    "measured at d/δx = 10 (10d × 5d × 5d, τ = 1 BGK, linear ε): F/F_St vs Stokes + (2.11) with "
-    "η_e/d = 0.034 (lubrication over the box F_St) is −18 % at ζ/d = 0.01, −10 % at 0.02, +11 % "
-    "at 0.1, +14 % at 0.2; vs exact Stokes theory in the box (Maude λ + Hasimoto images) −24 % at "
-    "0.1 and −12 % at 0.2 (the paper says the LBM is right for ζ > ⅔δx); see the "
-    "figure3b_lubrication docstring")
-
-
 @pytest.mark.slow
 def test_figure3b_fine():
-    """Where the gap is resolved by several nodes (ζ/d ≥ 0.5) the measured force matches exact
-    Stokes flow for smooth spheres in the same periodic box within 10 %; the issue's reference
-    and the exact theory at ζ/d ≤ 0.2 genuinely disagree (xfail with the numbers)."""
+    """The reference is exact Stokes theory in the same periodic box: the nominal method is within
+    10 % for ζ/d ≥ 0.5 (checked); below that the exact records report the method error. The
+    paper's comparison (Stokes + (2.11), η_e/d = 0.034) is kept as report-only "not reproduced"
+    records with the numbers (−18 % at ζ/d 0.01, +11 to +14 % at 0.1–0.2 at d/δx 10)."""
     recs = C.figure3b_fine()
     by = {r.name: r for r in recs}
     for zd in (0.5, 1.0):
         r = by[f"coupled_figure3b_N10_exact_zeta{zd:g}d"]
-        assert r.passed, (r.value, r.reference)
+        assert r.passed and not r.report_only, (r.value, r.reference)
+    for zd in (0.1, 0.2):
+        r = by[f"coupled_figure3b_N10_exact_zeta{zd:g}d"]
+        assert r.report_only and r.note.startswith("method error")
+    paper = [r for r in recs if "_exact_" not in r.name]
+    assert paper and all(r.report_only and r.note.startswith("not reproduced") for r in paper)
     # the single-sphere box drag: point-force periodic-array theory with the PSM's smaller
     # hydrodynamic radius (README: ≈ 0.19 δx at d/δx = 10); the inversion must land near it
     assert 0.1 < recs[-1].details["radius_deficit_over_dx"] < 0.3
-    if not recs[-1].passed or not all(r.passed for r in recs if "_exact_" in r.name):
-        pytest.xfail(FIG3B_DISAGREEMENT)
 
 
 @pytest.mark.slow

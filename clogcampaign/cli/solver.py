@@ -28,7 +28,9 @@ def verify(quick, group, json_path, plots_dir):
     click.echo(f"{'case':<{w}}  {'group':<9} {'value':>12} {'reference':>12} {'tolerance':>10} units  pass")
     for r in records:
         click.echo(f"{r.name:<{w}}  {r.group:<9} {r.value:>12.5g} {r.reference:>12.5g} "
-                   f"{r.tolerance:>10.3g} {r.units:<5}  {'yes' if r.passed else 'NO'}")
+                   f"{r.tolerance:>10.3g} {r.units:<5}  "
+                   f"{'report' if r.report_only else 'yes' if r.passed else 'NO'}"
+                   + (f"  ({r.note})" if r.note else ""))
     if json_path:
         Path(json_path).write_text(json.dumps([r.as_dict() for r in records], indent=1, default=float))
     if plots_dir:
@@ -39,8 +41,10 @@ def verify(quick, group, json_path, plots_dir):
                  for p in plot(records, Path(plots_dir))]
         for p in paths:
             click.echo(f"plot: {p}")
-    n_fail = sum(not r.passed for r in records)
-    click.echo(f"{len(records) - n_fail} passed, {n_fail} failed")
+    n_fail = sum(not r.passed for r in records if not r.report_only)
+    n_rep = sum(r.report_only for r in records)
+    click.echo(f"{len(records) - n_rep - n_fail} passed, {n_fail} failed"
+               + (f", {n_rep} reported" if n_rep else ""))
     sys.exit(1 if n_fail else 0)
 
 @main.command()

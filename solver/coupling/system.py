@@ -13,7 +13,8 @@ mapping wraps y and z and clips x.
 API
 ---
 ``CoupledSystem(fluid, dem, units, *, o_x=0, n_sub=1, method="linear", exact_n_sub=8,
-apply_torque=False, body_force_per_volume_si=None, extra_force=None, timing=False)``
+apply_torque=False, body_force_per_volume_si=None, extra_force=None, timing=False,
+radius_offset_lu=0.0)``
     ``fluid``: a Fluid created with ``psm=True`` (its ``solid`` mask holds the walls; mapped
     nodes on it get ε = 0); ``dem``: a DEM whose Geometry matches the lattice (x_hi = upper
     recessed plane × δx, h = ny δx, l = nz δx); ``n_sub``: DEM sub-steps per LBM step;
@@ -24,6 +25,9 @@ apply_torque=False, body_force_per_volume_si=None, extra_force=None, timing=Fals
     which the body-force-driven fluid does not exert on the solid; ``extra_force``: None or a
     callable ``(system) -> (n, 3)`` SI force on every particle of ``dem.state`` (e.g. gravity on
     one sphere in a verification case), held over the sub-steps like the hydrodynamic force.
+    ``radius_offset_lu``: ΔR (δx) added to each particle's radius where it is mapped into the
+    lattice (the calibrated hydrodynamic radius, docs/design.md); the DEM (contacts, DLVO) and
+    everything else keep the physical radius. 0 = nominal (the paper's method).
 
 ``CoupledSystem.periodic_box(shape, units, state, *, tau=1.0, collision="bgk", params=None,
 n_sub=1, ...)``
@@ -161,13 +165,16 @@ class CoupledSystem:
     def __init__(self, fluid: Fluid, dem: DEM, units: LatticeUnits, *, o_x: int = 0,
                  n_sub: int = 1, method: str = "linear", exact_n_sub: int = 8,
                  apply_torque: bool = False, body_force_per_volume_si=None, extra_force=None,
-                 timing: bool = False):
+                 timing: bool = False, radius_offset_lu: float = 0.0):
         if not fluid.psm:
             raise ParameterError("fluid", "the coupled system needs a Fluid created with psm=True")
         if method not in METHODS:
             raise ParameterError("mapping", f"must be one of {sorted(METHODS)}, got {method!r}")
         if int(n_sub) < 1:
             raise ParameterError("n_sub", f"must be >= 1, got {n_sub!r}")
+        if not (math.isfinite(radius_offset_lu) and abs(radius_offset_lu) < 1.0):
+            raise ParameterError("radius_offset_lu", f"must be finite and within ±1 δx, got "
+                                                     f"{radius_offset_lu!r}")
         nx, ny, nz = fluid.shape
         g = dem.geometry
         for name, have, want in (("h", g.h, ny * units.dx_si), ("l", g.l, nz * units.dx_si)):
@@ -185,6 +192,7 @@ class CoupledSystem:
         bf = None if body_force_per_volume_si is None else np.asarray(body_force_per_volume_si, float).reshape(3)
         self.body_force_per_volume_si = bf
         self.extra_force = extra_force
+        self.radius_offset_lu = float(radius_offset_lu)
         self.timing = bool(timing)
         self.timers = {k: 0.0 for k in _PHASES}
         self.n_steps = 0
@@ -267,10 +275,15 @@ class CoupledSystem:
             return np.zeros((0, 3))
         if u_lu is None:
             _, u_lu = self.fluid.fields()
-        m = build_node_map(self.units.length_to_lu(pos), np.asarray(radius_si) / self.units.dx_si,
+        m = build_node_map(self.units.length_to_lu(pos), self._lattice_radius(radius_si),
                            self.grid, method=self.method, n_sub=self.exact_n_sub,
                            solid_mask=self.fluid.solid)
         return self.units.velocity_to_si(self.coupler.local_fluid_velocity(m, u_lu))
+
+    def _lattice_radius(self, radius_si):
+        """The radius (δx) a particle is mapped with: R/δx, plus ``radius_offset_lu`` if set."""
+        r = np.asarray(radius_si) / self.units.dx_si
+        return r + self.radius_offset_lu if self.radius_offset_lu else r
 
     def solid_fraction(self) -> np.ndarray:
         """Dense ε = min(Σε, 1) of the last step's map (nx, ny, nz)."""
@@ -302,8 +315,8 @@ class CoupledSystem:
         self._clear_map()
         if len(live):
             pos_lu = s.position[live] / u.dx_si
-            m = build_node_map(pos_lu, s.radius[live] / u.dx_si, self.grid, method=self.method,
-                               n_sub=self.exact_n_sub, solid_mask=fluid.solid)
+            m = build_node_map(pos_lu, self._lattice_radius(s.radius[live]), self.grid,
+                               method=self.method, n_sub=self.exact_n_sub, solid_mask=fluid.solid)
             vel_lu = s.velocity[live] * (u.dt_si / u.dx_si)
             om_lu = s.omega[live] * u.dt_si
             self.coupler.scatter(m, vel_lu, om_lu, fluid.B, fluid.us)

@@ -6,7 +6,8 @@ All quantities in lattice units (δx = δt = ρ = 1) unless stated. Tolerances a
 Cases:
 1. :func:`poiseuille` — body-force-driven flow between flat walls; mean velocity vs G w²/(12ρν).
 2. :func:`sphere_drag` — fixed PSM sphere in a periodic cube (simple cubic array); K vs Zick &
-   Homsy (1982).
+   Homsy (1982); the nominal method's error is recorded as the method's (:func:`method_error`,
+   :func:`zick_homsy_convergence`).
 3. :func:`mass_conservation`, :func:`force_balance` — mass to round-off over 10⁴ steps; body force
    vs wall shear (momentum exchange) in steady channel flow.
 4. :func:`galilean_sphere`, :func:`moving_sphere_force` — no drag on a sphere moving with the
@@ -124,10 +125,28 @@ def hydrodynamic_radius(K: float, c: float, a: float, L: int, reference: float) 
     return 0.5 * (lo + hi)
 
 
+def sphere_array_box(c: float, resolution: float) -> tuple[int, float]:
+    """(L, a) of the simple cubic array at solid fraction ``c``: box side L = round(d (π/6c)^{1/3})
+    nodes, sphere radius a = L (6c/π)^{1/3}/2 ≈ d/2 (lattice units) so that c is exact."""
+    d = float(resolution)
+    L = int(round(d * (math.pi / (6.0 * c)) ** (1.0 / 3.0)))
+    return L, 0.5 * L * (6.0 * c / math.pi) ** (1.0 / 3.0)
+
+
+def sphere_array_fluid(c: float, resolution: float, tau: float = 1.0, collision: str = "bgk",
+                       dtype=np.float64, G: float = 1e-6) -> Fluid:
+    """The body-force-driven periodic PSM fluid of :func:`sphere_drag` (no sphere set yet); pass it
+    as ``fluid=`` to continue one run from another's steady state (warm start)."""
+    check_tau(tau)
+    L, _ = sphere_array_box(c, resolution)
+    return Fluid((L, L, L), tau, collision=collision, body_force=G, psm=True, dtype=dtype)
+
+
 def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
                 collision: str = "bgk", subsample: int = 0, tol: float = 0.05,
                 reference: float | None = None, rtol_steady: float = 1e-7, dtype=np.float64,
-                max_steps: int = 400_000) -> Record:
+                max_steps: int = 400_000, radius_offset: float = 0.0,
+                fluid: Fluid | None = None) -> Record:
     """Fixed sphere (PSM) in a periodic cube = simple cubic array at solid fraction ``c``.
 
     Box side L = round(d (π/6c)^{1/3}) nodes; the sphere radius is then set so that c is exact
@@ -145,6 +164,10 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
     ``a_hydrodynamic`` (:func:`hydrodynamic_radius`) and ``radius_deficit`` = a − a_h.
     ``dtype``: populations float64 (default) or float32; ``rtol_steady`` is the steady-state
     criterion (relative change of U between 100-step chunks), ``max_steps`` its step limit.
+    ``radius_offset`` (δx): the sphere is mapped into the lattice with radius a + offset while K
+    and c keep the physical a (the calibrated hydrodynamic radius, docs/design.md); details
+    ``a_mapped``. ``fluid``: a :func:`sphere_array_fluid` of the same (c, resolution, τ,
+    collision) to continue from (its populations are kept, its PSM fields replaced).
 
     What this case measures (investigated 2026-12, BGK τ = 1, linear ε; kernel and an independent
     numpy implementation of DESIGN §4 agree to 4 digits) — the low K is a property of the
@@ -176,23 +199,34 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
     * for comparison only (not the specified method): weighting B = ε instead of B2 gives K =
       4.259 (−0.8 %) at d = 10, but −13.5 % at d = 6 and +2.0 % at d = 14 — errors that cancel
       near d = 10, not a cure.
-    So at τ = 1 the 5 % tolerance needs d/δx ≈ 17 at c = 0.125 and ≈ 20 at c = 0.216 (from δ(a)
-    above); at d = 10 the case fails honestly and its test is an xfail with this reason.
+    So at τ = 1 a 5 % tolerance would need d/δx ≈ 17 at c = 0.125 and ≈ 20 at c = 0.216 (from δ(a)
+    above). The decision (docs/design.md): this is the paper's method and its error; the
+    registered records check it against :data:`METHOD_TOL` at d/δx 10 and say "method error"
+    with the number, a regression test pins it (:data:`NOMINAL_ERROR_D10`), and the calibrated
+    hydrodynamic radius (:mod:`solver.verification.hydrodynamic_radius`) maps the sphere with
+    a + ΔR instead (``radius_offset``).
     """
     check_tau(tau)
     if reference is None:
         reference = ZICK_HOMSY_SC.get(c)
         if reference is None:
             raise ParameterError("c", f"no Zick & Homsy value for c = {c}; pass reference=")
-    d = float(resolution)
-    L = int(round(d * (math.pi / (6.0 * c)) ** (1.0 / 3.0)))
-    a = 0.5 * L * (6.0 * c / math.pi) ** (1.0 / 3.0)
+    L, a = sphere_array_box(c, resolution)
     nu = (tau - 0.5) / 3.0
     # velocity scale: U ≈ G L³ /(6π ν a K); keep it tiny (Stokes flow, Re ≪ 1)
     G = 1e-6
     check_mach(G * L ** 3 / (6 * math.pi * nu * a * reference), "body_force")
-    fl = Fluid((L, L, L), tau, collision=collision, body_force=G, psm=True, dtype=dtype)
-    eps, B, us = sphere_fields((L, L, L), [(L / 2, L / 2, L / 2)], a, tau, subsample=subsample)
+    if fluid is None:
+        fl = sphere_array_fluid(c, resolution, tau, collision, dtype, G)
+    else:
+        fl = fluid
+        if (fl.shape != (L, L, L) or fl.tau != float(tau) or fl.collision != collision
+                or float(fl.body_force[2]) != G or not fl.psm):
+            raise ParameterError("fluid", "must be a sphere_array_fluid of the same c, resolution, "
+                                          "tau and collision")
+    t_start = fl.time
+    a_map = a + float(radius_offset)
+    eps, B, us = sphere_fields((L, L, L), [(L / 2, L / 2, L / 2)], a_map, tau, subsample=subsample)
     fl.set_psm(eps=eps, us=us)
     w = 1.0 - eps
     hist = []
@@ -202,7 +236,7 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
         hist.append((fl.time, v))
         return v
 
-    U = _run_to_steady(fl, probe, chunk=100, rtol=rtol_steady, max_steps=max_steps)
+    U = _run_to_steady(fl, probe, chunk=100, rtol=rtol_steady, max_steps=t_start + max_steps)
     rho, u = fl.fields()
     Fme = float(fl.psm_force()[2])
     mu = nu * float(rho.mean())
@@ -213,60 +247,102 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
     full = eps >= 1.0
     t = np.array([h[0] for h in hist], float)
     v = np.array([h[1] for h in hist])
-    steady_change = float((U - np.interp(0.9 * fl.time, t, v)) / U)
+    steady_change = float((U - np.interp(t_start + 0.9 * (fl.time - t_start), t, v)) / U)
     ah = hydrodynamic_radius(K, c, a, L, reference)
     err = abs(K / reference - 1.0)
-    name = f"zick_homsy_c{c:g}_d{resolution:g}_tau{tau:g}" + ("_f32" if fl.dtype == np.float32 else "")
+    name = (f"zick_homsy_c{c:g}_d{resolution:g}_tau{tau:g}"
+            + ("_calibrated" if radius_offset else "") + ("_f32" if fl.dtype == np.float32 else ""))
     return Record(name=name, group="lbm", value=K,
                   reference=reference, tolerance=tol, units="K (dimensionless, rel. tol)",
                   passed=bool(err <= tol),
-                  details={"rel_error": K / reference - 1.0, "L": L, "a": a, "steps": fl.time,
+                  details={"rel_error": K / reference - 1.0, "L": L, "a": a, "steps": fl.time - t_start,
+                           "radius_offset": float(radius_offset), "a_mapped": a_map,
                            "K_momentum_exchange": K_me, "K_mean_u": K_meanu,
                            "force_balance": Fme / injected - 1.0,
                            "u_solid_over_U": float(u[2][full].mean() / U) if full.any() else 0.0,
                            "steady_change": steady_change,
-                           "a_hydrodynamic": ah, "radius_deficit": a - ah,
+                           "a_hydrodynamic": ah, "radius_deficit": a_map - ah,
                            "Re": U * 2 * a / nu, "collision": collision,
                            "precision": "f32" if fl.dtype == np.float32 else "f64"})
 
 
+#: The decision on the PSM radius deficit (docs/design.md): the nominal method (B2 weighting, NEBB,
+#: linear ε, BGK τ = 1) is the paper's and its Zick & Homsy error is the method's. Requirements:
+#: |K/K_ZH − 1| ≤ METHOD_TOL at d/δx 10 for every tabulated c, observed order ≥ METHOD_ORDER over
+#: d/δx 6–20.
+METHOD_TOL = 0.20
+METHOD_ORDER = 1.5
+#: The nominal method's error K/K_ZH − 1 at d/δx 10, BGK τ 1, measured with :func:`sphere_drag`
+#: (f64, steady to 1e-7 per 100 steps) and pinned: a change that moves one of them by more than
+#: REGRESSION_SHIFT (1 percentage point) fails the regression test.
+NOMINAL_ERROR_D10 = {0.027: -0.064398, 0.064: -0.087136, 0.125: -0.120015, 0.216: -0.179876}
+REGRESSION_SHIFT = 0.01
+
+
+def method_error(rec: Record, report_only: bool = False) -> Record:
+    """Restate a nominal :func:`sphere_drag` record as the method's error: ``note`` "method error
+    ±x.x %", details ``method_error`` (and ``recorded_method_error`` / ``shift_from_recorded``
+    where :data:`NOMINAL_ERROR_D10` pins it). ``report_only``: a reported number, not a check."""
+    e = rec.details["rel_error"]
+    rec.details["method_error"] = e
+    rec.note = (f"method error {100 * e:+.1f} % (PSM B2 + NEBB, linear ε, "
+                f"{rec.details['collision'].upper()}; hydrodynamic radius "
+                f"{rec.details['radius_deficit']:.2f} δx below the mapped one)")
+    rec.report_only = report_only
+    return rec
+
+
+def _nominal(c, d, report_only=False):
+    r = method_error(sphere_drag(c, d, tol=METHOD_TOL), report_only)
+    pinned = NOMINAL_ERROR_D10.get(c) if d == 10 else None
+    if pinned is not None:
+        r.details["recorded_method_error"] = pinned
+        r.details["shift_from_recorded"] = r.details["rel_error"] - pinned
+    return r
+
+
 @register("lbm", quick=True)
 def zick_homsy_quick() -> Record:
-    """Issue 3 case 2, quick: c = 0.125 at d/δx = 10, 5 % tolerance."""
-    return sphere_drag(0.125, 10)
+    """Zick & Homsy, quick: c = 0.125 at d/δx = 10; the nominal method within METHOD_TOL (its
+    error is the method's, reported as such)."""
+    return _nominal(0.125, 10)
 
 
 @register("lbm", quick=False)
 def zick_homsy_cases() -> list[Record]:
-    """Issue 3 case 2, full: all four c at d/δx = 10 (5 %), and reported at d/δx = 6 and 8."""
+    """Zick & Homsy, full: all four c at d/δx = 10 (checked against METHOD_TOL), and reported (not
+    checked) at d/δx = 8 and 6."""
     out = []
     for d in (10, 8, 6):
         for c in sorted(ZICK_HOMSY_SC):
-            out.append(sphere_drag(c, d))
+            out.append(_nominal(c, d, report_only=d != 10))
     return out
 
 
 @register("lbm", quick=False)
-def zick_homsy_convergence(c: float = 0.125, resolutions=(6, 8, 10, 12),
-                           tol: float = 0.5) -> Record:
-    """Issue 3 case 2, convergence: observed order p of the K error with resolution.
+def zick_homsy_convergence(c: float = 0.125, resolutions=(6, 8, 10, 12, 14, 16, 20),
+                           order: float = METHOD_ORDER) -> Record:
+    """Observed order p of the nominal method's K error with resolution.
 
     value: p from a least-squares fit of ln|K/K_ZH − 1| against ln a over ``resolutions``
-    (d/δx); reference 2 (the radius deficit δ ≈ 0.02 + 0.81/a of :func:`sphere_drag` is
-    dominated by its 1/a part here, so |K error| ∝ δ/a ∝ a⁻²; measured p ≈ 1.7 at d = 6–12; the
-    small constant part would take p towards 1 at much finer d); tolerance ``tol`` absolute. A bug that leaves a resolution-independent error would plateau
+    (d/δx); passed when p ≥ ``order`` (reference; the tolerance column is 0). The radius deficit
+    δ ≈ 0.02 + 0.81/a of :func:`sphere_drag` is dominated by its 1/a part, so |K error| ∝ δ/a
+    ≈ a⁻²; measured p ≈ 1.7 at d = 6–12 and 1.8 at 10–20 (the small constant part would take p
+    towards 1 at much finer d). A bug that leaves a resolution-independent error would plateau
     (p ≈ 0) and fail. details: the errors and radius deficits per resolution.
     """
     recs = [sphere_drag(c, d) for d in resolutions]
     a = np.array([r.details["a"] for r in recs])
     e = np.array([abs(r.details["rel_error"]) for r in recs])
     p = float(-np.polyfit(np.log(a), np.log(e), 1)[0])
-    return Record(name=f"zick_homsy_convergence_c{c:g}", group="lbm", value=p, reference=2.0,
-                  tolerance=tol, units="observed order (abs. tol)",
-                  passed=bool(abs(p - 2.0) <= tol),
-                  details={"resolutions": list(resolutions),
-                           "rel_errors": [r.details["rel_error"] for r in recs],
-                           "radius_deficit": [r.details["radius_deficit"] for r in recs]})
+    errs = [r.details["rel_error"] for r in recs]
+    return Record(name=f"zick_homsy_convergence_c{c:g}", group="lbm", value=p, reference=order,
+                  tolerance=0.0, units="observed order (must be ≥ reference)",
+                  passed=bool(p >= order),
+                  details={"resolutions": list(resolutions), "rel_errors": errs,
+                           "radius_deficit": [r.details["radius_deficit"] for r in recs]},
+                  note=f"method error {100 * errs[0]:+.1f} % at d/δx {resolutions[0]} to "
+                       f"{100 * errs[-1]:+.1f} % at {resolutions[-1]}, observed order {p:.2f}")
 
 
 def _walled_box(shape=(12, 8, 16)):

@@ -14,6 +14,10 @@ class Record:
     ``value`` and ``reference`` are in ``units``; ``tolerance`` is stated in the same sense as the
     case's docstring says (relative unless ``units`` says otherwise); ``passed`` is decided by the
     case itself. ``details`` carries extra numbers worth reporting (e.g. profile L2 error).
+    ``report_only``: a reported comparison, not a check (e.g. a reference the method is known
+    not to reproduce, or a case skipped for a missing optional package): it never counts as a
+    failure; ``note`` says in one line what the number means ("method error −12.0 %",
+    "not reproduced: …", "skipped: …").
     """
 
     name: str
@@ -24,6 +28,13 @@ class Record:
     units: str
     passed: bool
     details: dict = field(default_factory=dict)
+    report_only: bool = False
+    note: str = ""
+
+    @property
+    def status(self) -> str:
+        """"pass", "FAIL" or "report" (report-only records)."""
+        return "report" if self.report_only else ("pass" if self.passed else "FAIL")
 
     def as_dict(self) -> dict:
         d = asdict(self)
