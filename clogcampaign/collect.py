@@ -50,7 +50,11 @@ def fidelity_attrs(spec: CampaignSpec, budget_path: Path | None = None) -> dict:
     from the budget file only; none is made up here."""
     sc = spec.scene
     out = {"numerics_resolution": int(sc.resolution), "numerics_collision": str(sc.collision),
-           "numerics_tau": float(sc.tau), "numerics_precision": str(sc.precision)}
+           "numerics_tau": float(sc.tau), "numerics_precision": str(sc.precision),
+           "numerics_hydrodynamic_radius": str(sc.hydrodynamic_radius)}
+    if sc.hydrodynamic_radius == "calibrated" and spec.model != "synthetic-logistic":
+        from .hydro_radius import radius_offset
+        out["numerics_radius_offset_lu"] = radius_offset(sc.resolution, sc.collision, sc.tau)
     if spec.model == "synthetic-logistic":
         out["fidelity_budget"] = "not applicable (synthetic model)"
         return out

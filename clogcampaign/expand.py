@@ -60,9 +60,13 @@ def points(spec: CampaignSpec) -> list[Point]:
 
 
 def identity_payload(spec: CampaignSpec, point: Point, trial: int) -> dict:
+    scene = spec.scene.model_dump(mode="json")
+    if scene.get("hydrodynamic_radius") == "nominal":
+        # the key arrived after campaigns were stored: its default keeps their identities and seeds
+        del scene["hydrodynamic_radius"]
     return {
         "model": spec.model,
-        "scene": spec.scene.model_dump(mode="json"),
+        "scene": scene,
         "synthetic": spec.synthetic.model_dump(mode="json") if spec.synthetic else None,
         "point": point.params,
         "trial": trial,

@@ -53,7 +53,9 @@ def fidelity_info(spec: CampaignSpec) -> dict:
     differs = scene_differences(sc)
     return {
         "fidelity": (f"{sc.fidelity} (tier)" if sc.fidelity != "custom" else "custom (numerics set by the scene)"),
-        "numerics": f"d/δx {sc.resolution}, {sc.collision.upper()} τ {sc.tau:g}, {sc.precision}",
+        "numerics": f"d/δx {sc.resolution}, {sc.collision.upper()} τ {sc.tau:g}, {sc.precision}"
+                    + (f", calibrated hydrodynamic radius (ΔR {fa['numerics_radius_offset_lu']:+.3f} δx)"
+                       if "numerics_radius_offset_lu" in fa else ""),
         "fidelity budget": _budget_text(fa["fidelity_budget"]),
         "scene": ("the paper's scene" if not differs else "REDUCED: " + "; ".join(differs)),
     }

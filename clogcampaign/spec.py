@@ -48,6 +48,10 @@ MODELS = ("lbm-dem", "synthetic-logistic")
 #: ``scene.fidelity``: a named tier of solver.fidelity.TIERS (it fixes the numerics) or custom.
 FIDELITIES = ("paper", "standard", "screening", "custom")
 
+#: ``scene.hydrodynamic_radius``: nominal (the paper's PSM sphere) or calibrated (mapped with
+#: R + ΔR from clogcampaign/data/hydrodynamic_radius.json; only with fidelity: custom).
+HYDRODYNAMIC_RADII = ("nominal", "calibrated")
+
 
 def _tiers() -> dict:
     from solver.fidelity import TIERS
@@ -112,6 +116,7 @@ class SceneSpec(_Strict):
     precision: Literal["f64", "f32"] = "f64"
     stop_D: float = Field(200.0, gt=0, description="stop distance D̄ (3.1)")
     fidelity: Literal[FIDELITIES] = "paper"  # type: ignore[valid-type]
+    hydrodynamic_radius: Literal[HYDRODYNAMIC_RADII] = "nominal"  # type: ignore[valid-type]
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 
@@ -138,6 +143,12 @@ class SceneSpec(_Strict):
                         "use fidelity: custom to set resolution, collision, tau or precision",
                         {"field": k, "given": f"{getattr(self, k)!r}", "tier": self.fidelity,
                          "want": f"{v!r}"})
+        if self.hydrodynamic_radius == "calibrated" and self.fidelity in _tiers():
+            raise PydanticCustomError(
+                "calibrated_tier",
+                "calibrated is refused under fidelity: {tier} (a named tier keeps the nominal "
+                "PSM radius, the paper's method); use fidelity: custom",
+                {"field": "hydrodynamic_radius", "tier": self.fidelity})
         if self.collision == "bgk" and self.tau != 1.0:
             # BGK's wall location and viscosity-dependent error are tau dependent; DESIGN §4 uses
             # TRT for tau != 1.
@@ -298,6 +309,13 @@ def _semantic_checks(spec: CampaignSpec, lines, source):
         if len(set(lens.values())) != 1:
             fail(("zip", zi), "zipped axes have unequal lengths: "
                  + ", ".join(f"{k}={v}" for k, v in lens.items()))
+    if spec.model == "lbm-dem" and spec.scene.hydrodynamic_radius == "calibrated":
+        from .hydro_radius import radius_offset
+        sc = spec.scene
+        try:
+            radius_offset(sc.resolution, sc.collision, sc.tau)
+        except CampaignError as exc:
+            fail(("scene", "hydrodynamic_radius"), exc.message)
     if spec.model == "synthetic-logistic" and spec.synthetic is None:
         fail(("synthetic",), "model synthetic-logistic needs a synthetic: {phi50, width} block")
     if spec.model != "synthetic-logistic" and spec.synthetic is not None:
@@ -339,7 +357,7 @@ def _pydantic_error(exc: ValidationError, lines, source) -> CampaignError:
     # pydantic adds union-member names (e.g. 'float', 'list[float]', 'RangeStep') to loc; drop them
     clean = tuple(p for p in loc if isinstance(p, int) or not _is_type_tag(str(p)))
     msg = err["msg"]
-    if err["type"] == "tier_conflict":
+    if err["type"] in ("tier_conflict", "calibrated_tier"):
         clean = clean + (err["ctx"]["field"],)
     if err["type"] == "extra_forbidden":
         msg = "unknown key"
@@ -435,7 +453,7 @@ def scene_differences(scene: SceneSpec) -> list[str]:
     """The scene keys (geometry, stop_D, constants; not the tier's numerics) whose values differ
     from the paper's scene (the SceneSpec defaults), as ``"key=value (paper value)"``.
     An empty list means the full paper scene; otherwise the scene is *reduced*."""
-    skip = {"fidelity", "resolution", "collision", "tau", "precision"}
+    skip = {"fidelity", "resolution", "collision", "tau", "precision", "hydrodynamic_radius"}
     paper = _flat(SceneSpec().model_dump())
     mine = _flat(scene.model_dump())
     return [f"{k}={mine[k]!r} (paper {paper[k]!r})" for k in paper

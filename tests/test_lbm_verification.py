@@ -11,7 +11,8 @@ def test_cases_registered():
     names = {c.func.__name__ for c in cases("lbm")}
     assert {"poiseuille_cases", "zick_homsy_quick", "zick_homsy_cases", "mass_conservation",
             "force_balance", "galilean_sphere", "moving_sphere_force",
-            "zick_homsy_convergence", "lbmpy_crosscheck"} <= names
+            "zick_homsy_convergence", "lbmpy_crosscheck", "zick_homsy_calibrated_quick",
+            "zick_homsy_calibrated_cases"} <= names
 
 
 @pytest.mark.parametrize("collision,tau", [("bgk", 1.0), ("trt", 0.6), ("trt", 1.0), ("trt", 1.5),

@@ -3,9 +3,10 @@
 - :mod:`.common`   the group, the one-line user-error wrapper, store and dataset loaders;
 - :mod:`.campaign` plan, run, status, collect;
 - :mod:`.analysis` analyze, report;
-- :mod:`.solver`   verify, trial, bench.
+- :mod:`.solver`   verify, trial, bench;
+- :mod:`.calibrate` calibrate (the hydrodynamic-radius table).
 """
-from . import analysis, campaign, solver  # noqa: F401  (register the commands)
+from . import analysis, calibrate, campaign, solver  # noqa: F401  (register the commands)
 from .common import main
 
 __all__ = ["main"]

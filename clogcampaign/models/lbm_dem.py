@@ -38,8 +38,13 @@ def build_scene(spec, params: dict):
     """The solver's Scene of one grid point; bad parameters become a one-line CampaignError."""
     from solver.errors import ParameterError
     _, Scene = _solver()
+    opts = {}
+    if spec.scene.hydrodynamic_radius == "calibrated":
+        from ..hydro_radius import radius_offset
+        opts["radius_offset_lu"] = radius_offset(spec.scene.resolution, spec.scene.collision,
+                                                 spec.scene.tau)
     try:
-        return Scene.from_campaign(params, spec.scene)
+        return Scene.from_campaign(params, spec.scene, **opts)
     except ParameterError as exc:
         raise CampaignError(f"grid.{exc.field}" if exc.field in params else f"scene.{exc.field}",
                             exc.message) from None

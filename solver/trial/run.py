@@ -138,6 +138,10 @@ class Scene:
     youngs_modulus: float = 5e6
     poisson: float = 0.5
     restitution: float = 0.8
+    # hydrodynamic radius of the lattice spheres: "nominal" (the paper's method) or "calibrated"
+    # (mapped with R + radius_offset_lu; ΔR from clogcampaign's committed table, docs/design.md)
+    hydrodynamic_radius: str = "nominal"
+    radius_offset_lu: float = 0.0
     # solver options
     mapping: str = "linear"
     apply_torque: bool = False
@@ -177,7 +181,14 @@ class Scene:
         if int(self.health_every) < 1:
             raise ParameterError("health_every", "must be ≥ 1")
         check_tau(self.tau)
+        self._check_hydrodynamic_radius()
         tier = _fidelity.tier_of(self.resolution, self.collision, self.tau, self.precision)
+        if self.hydrodynamic_radius == "calibrated":
+            if self.fidelity in _fidelity.TIERS:
+                raise ParameterError("hydrodynamic_radius", f"calibrated is refused under the "
+                                     f"{self.fidelity} tier (a named tier keeps the nominal PSM "
+                                     "radius, the paper's method); use fidelity 'custom'")
+            tier = None                       # calibrated numerics are no tier's
         if self.fidelity is None:
             object.__setattr__(self, "fidelity", tier or "custom")
         elif self.fidelity in _fidelity.TIERS and tier != self.fidelity:
@@ -202,6 +213,19 @@ class Scene:
                     "nx": cell.nx, "ny": cell.ny, "nz": cell.nz, "fluid_nodes": cell.fluid_nodes})
         object.__setattr__(self, "derived", der)
 
+    def _check_hydrodynamic_radius(self):
+        if self.hydrodynamic_radius not in ("nominal", "calibrated"):
+            raise ParameterError("hydrodynamic_radius", "must be 'nominal' or 'calibrated', got "
+                                                        f"{self.hydrodynamic_radius!r}")
+        off = self.radius_offset_lu
+        if not (isinstance(off, (int, float)) and math.isfinite(off) and abs(off) < 1.0):
+            raise ParameterError("radius_offset_lu", f"must be a finite offset within ±1 δx, got {off!r}")
+        if self.hydrodynamic_radius == "nominal" and off != 0.0:
+            raise ParameterError("radius_offset_lu", "must be 0 with hydrodynamic_radius 'nominal'")
+        if self.hydrodynamic_radius == "calibrated" and off == 0.0:
+            raise ParameterError("radius_offset_lu", "calibrated needs the configuration's ΔR "
+                                                     "(from the hydrodynamic-radius table)")
+
     # -- construction ---------------------------------------------------------------------------
     @classmethod
     def from_campaign(cls, params: dict, scene_spec, **options) -> "Scene":
@@ -222,6 +246,7 @@ class Scene:
             density_ratio=float(s.density_ratio), rho_f=float(s.rho_f), nu=float(s.nu),
             tau=float(s.tau), collision=str(s.collision), precision=str(s.precision),
             stop_D=float(s.stop_D), fidelity=str(s.fidelity),
+            hydrodynamic_radius=str(getattr(s, "hydrodynamic_radius", "nominal")),
             dlvo=_dlvo.DLVOConstants(kappa=s.dlvo.kappa, permittivity=s.dlvo.permittivity,
                                      psi=s.dlvo.psi, sigma=s.dlvo.sigma, cutoff=s.dlvo.cutoff,
                                      ramp=s.dlvo.inner_ramp),
@@ -385,7 +410,8 @@ class Trial:
         bf = np.array([0.0, 0.0, der["G_si"]]) if scene.pressure_force else None
         self.system = CoupledSystem(fluid, dem, u, o_x=cell.origin_x, n_sub=der["n_sub"],
                                     method=scene.mapping, apply_torque=scene.apply_torque,
-                                    body_force_per_volume_si=bf)
+                                    body_force_per_volume_si=bf,
+                                    radius_offset_lu=scene.radius_offset_lu)
         self.region = InjectionRegion.channel(cell.w_lu * dx, cell.a_lu * dx, cell.ny * dx,
                                               cell.nz * dx, rb * dx)
         self.obstacles_si = rb * dx
@@ -626,7 +652,9 @@ class Trial:
                                            "front_tol_d": self.scene.clog_front_tol_d,
                                            "v_stop_frac": self.scene.v_stop_frac},
                         "pressure_force": self.scene.pressure_force,
-                        "apply_torque": self.scene.apply_torque, "mapping": self.scene.mapping},
+                        "apply_torque": self.scene.apply_torque, "mapping": self.scene.mapping,
+                        "hydrodynamic_radius": self.scene.hydrodynamic_radius,
+                        "radius_offset_lu": float(self.scene.radius_offset_lu)},
         )
 
 
