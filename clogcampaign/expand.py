@@ -59,10 +59,27 @@ def points(spec: CampaignSpec) -> list[Point]:
     return out
 
 
+#: Scene keys added after campaigns were first stored, with their defaults. A key at its default
+#: is left out of the trial identity, so the identities and seeds of stored campaigns (committed
+#: records under records/) stay what they were; a key set to anything else enters the identity.
+LATE_SCENE_KEYS = {"hydrodynamic_radius": "nominal"}
+
+
+def scene_identity(spec: CampaignSpec) -> dict:
+    """The scene as it enters a trial's identity (all keys, less :data:`LATE_SCENE_KEYS` at
+    their defaults)."""
+    scene = spec.scene.model_dump(mode="json")
+    for key, default in LATE_SCENE_KEYS.items():
+        if scene.get(key) == default:
+            del scene[key]
+    return scene
+
+
 def identity_payload(spec: CampaignSpec, point: Point, trial: int) -> dict:
+    scene = scene_identity(spec)
     return {
         "model": spec.model,
-        "scene": spec.scene.model_dump(mode="json"),
+        "scene": scene,
         "synthetic": spec.synthetic.model_dump(mode="json") if spec.synthetic else None,
         "point": point.params,
         "trial": trial,
