@@ -1,8 +1,10 @@
 """Running a campaign's pending trials: local process pool (default) or a Dask cluster.
 
-The driver process claims each trial before submitting it, and writes its record durably when the
-result comes back (only then does it count as done). A killed run loses only the trials in flight;
-a second runner on the same store skips trials claimed by a live runner.
+A worker claims a trial in the store when it starts it (not when the driver submits it, so
+``clog status`` shows what runs and a second runner on the same store takes the queued trials);
+the driver writes the record durably when the result comes back (only then does it count as
+done) and releases the claim. A killed run loses only the trials in flight; a trial claimed by a
+live runner is never run by another.
 """
 from __future__ import annotations
 
@@ -21,7 +23,9 @@ from .provenance import code_version
 from .expand import Trial, trials as expand_trials
 from .models import get_model
 from .spec import CampaignSpec, parse_campaign
-from .store import Store
+from pathlib import Path
+
+from .store import CLAIM_REFRESH_S, Store, runner_identity
 
 _SPEC_CACHE: dict[str, CampaignSpec] = {}
 
@@ -48,6 +52,20 @@ def execute_trial(campaign_text: str, trial_id: str, trial: int, params: dict, s
     out.update({"trial_id": trial_id, "trial": trial, "params": params, "seed": int(seed),
                 "model": spec.model, "code_version": code_version()})
     return out
+
+
+def claim_and_execute(store_root: str, owner: dict, campaign_text: str, trial_id: str, *args) -> dict:
+    """Worker side: claim the trial in the store as it starts, then run it (:func:`execute_trial`).
+
+    Returns ``{"skipped": ...}`` without running when another runner holds the trial or has
+    recorded it. The store must be on a filesystem the workers share (so are the checkpoints)."""
+    store = Store(Path(store_root))
+    if not store.claims_dir.is_dir():
+        raise RuntimeError(f"store {store_root} is not reachable from this worker; the store must "
+                           "be on a filesystem the workers share")
+    if not store.claim(trial_id, owner):
+        return {"trial_id": trial_id, "skipped": "claimed or recorded by another runner"}
+    return execute_trial(campaign_text, trial_id, *args)
 
 
 def _worker_init(threads: int) -> None:
@@ -94,7 +112,10 @@ class _LocalExecutor:
                                            initargs=(threads_per_worker(workers),))
 
     def submit(self, *args):
-        return self.pool.submit(execute_trial, *args)
+        return self.pool.submit(claim_and_execute, *args)
+
+    def keep_alive(self):
+        pass
 
     @staticmethod
     def wait_any(futures):
@@ -114,13 +135,14 @@ class _LocalExecutor:
 class _DaskExecutor:
     def __init__(self, workers: int, scheduler: str | None, slurm: dict | None):
         from dask.distributed import Client, LocalCluster
-        self.cluster = None
+        self.cluster = self.jobs = None
         if scheduler:
             self.client = Client(scheduler)
         elif slurm is not None:
-            from dask_jobqueue import SLURMCluster
-            self.cluster = SLURMCluster(**slurm)
-            self.cluster.scale(jobs=slurm.get("jobs", 1))
+            from .slurm import SlurmJobs, SlurmOptions
+            self.jobs = SlurmJobs(SlurmOptions(**slurm))
+            self.capacity = self.jobs.capacity
+            self.cluster = self.jobs.cluster
             self.client = Client(self.cluster)
         else:
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
@@ -128,7 +150,11 @@ class _DaskExecutor:
             self.client = Client(self.cluster)
 
     def submit(self, *args):
-        return self.client.submit(execute_trial, *args, pure=False)
+        return self.client.submit(claim_and_execute, *args, pure=False)
+
+    def keep_alive(self):
+        if self.jobs is not None:
+            self.jobs.keep_alive()
 
     @staticmethod
     def wait_any(futures):
@@ -172,48 +198,54 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
     bar = tqdm(total=summary.total, initial=summary.done + summary.failed, unit="trial",
                disable=not progress, dynamic_ncols=True, desc=spec.name)
     ex = _DaskExecutor(workers, scheduler, slurm) if executor == "dask" else _LocalExecutor(workers)
+    owner = runner_identity()   # whose claims the workers write; released on any exit
+    root = str(store.root.resolve())
     in_flight: dict = {}
-    claimed: set[str] = set()   # every claim this invocation holds, released on any exit
     queue = list(pending)
-    depth = max(1, workers) * 2
+    depth = max(1, workers, getattr(ex, "capacity", 0)) * 2
+    refreshed = time.monotonic()
     try:
         while queue or in_flight:
             while queue and len(in_flight) < depth:
                 t: Trial = queue.pop(0)
-                if not store.claim(t.trial_id):
+                if store.taken(t.trial_id, owner):
                     summary.skipped_claimed += 1
                     continue
-                claimed.add(t.trial_id)
-                ckpt = str(store.checkpoints_dir / f"{t.trial_id}.ckpt")
-                fut = ex.submit(text, t.trial_id, t.trial, t.point.params, t.seed, ckpt)
+                ckpt = str(store.checkpoints_dir.resolve() / f"{t.trial_id}.ckpt")
+                fut = ex.submit(root, owner, text, t.trial_id, t.trial, t.point.params, t.seed, ckpt)
                 in_flight[fut] = t
             if not in_flight:
                 break
+            ex.keep_alive()
+            if time.monotonic() - refreshed > CLAIM_REFRESH_S:
+                store.refresh_claims(owner)
+                refreshed = time.monotonic()
             for fut in ex.wait_any(set(in_flight)):
                 t = in_flight.pop(fut)
                 try:
                     rec = fut.result()
                 except Exception as exc:  # worker died (e.g. killed): the trial stays pending
-                    store.release(t.trial_id)
-                    claimed.discard(t.trial_id)
-                    bar.write(f"trial {t.trial_id[:12]} lost ({type(exc).__name__}); rerun to resume")
+                    store.release(t.trial_id, owner)
+                    bar.write(f"trial {t.trial_id[:12]} lost ({type(exc).__name__}: {exc}); "
+                              "rerun to resume")
+                    continue
+                if "skipped" in rec:      # another runner's worker started it first
+                    summary.skipped_claimed += 1
                     continue
                 store.write_record(t.trial_id, rec)
                 summary.ran += 1
-                store.release(t.trial_id)
-                claimed.discard(t.trial_id)
+                store.release(t.trial_id, owner)
                 (store.checkpoints_dir / f"{t.trial_id}.ckpt").unlink(missing_ok=True)
                 if rec.get("status") == "failed":
                     summary.failed += 1
                 else:
                     summary.done += 1
                 bar.update(1)
-                bar.set_postfix(failed=summary.failed, running=len(in_flight))
+                bar.set_postfix(failed=summary.failed, running=len(store.running()))
     except KeyboardInterrupt:
         summary.interrupted = True
         ex.shutdown(kill=True)
-        for tid in claimed:
-            store.release(tid)
+        store.release_all(owner)
         bar.close()
         return summary
     ex.shutdown()

@@ -5,7 +5,8 @@ Layout of ``runs/<name>/``::
     campaign.yaml      the campaign file as given (copied in when the store is created)
     campaign.sha256    its hash; a run with a different campaign is refused (or --force-new)
     trials/<id>.json   one record per finished trial, written atomically (temp, fsync, rename)
-    claims/<id>.claim  a trial being run right now (O_EXCL create; pid + host inside)
+    claims/<id>.claim  a trial a worker is running now (O_EXCL create by the worker; the runner's
+                       token, pid and host, and the worker's pid and host inside)
     checkpoints/       in-trial checkpoints of long trials
     dataset.nc         written by ``collect``
 
@@ -19,6 +20,7 @@ import json
 import os
 import socket
 import time
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -188,46 +190,99 @@ class Store:
         return out
 
     # -- claims: no trial runs twice, even with two runners on one store ----------------------
-    def claim(self, trial_id: str) -> bool:
+    # A claim is made by the worker when it starts the trial (so `clog status` shows what really
+    # runs and a second runner takes the queued trials) and released by the runner (driver) once
+    # it has written the record. ``pid``/``host`` name that driver, the process that owes the
+    # record: the claim is stale when it is gone. ``worker_pid``/``worker_host`` say who runs it.
+    def claim(self, trial_id: str, owner: dict | None = None) -> bool:
+        """Claim ``trial_id`` for ``owner`` (a :func:`runner_identity`; default this process).
+
+        False if a live claim of another runner or the trial's record exists. A claim of the same
+        runner is taken over: the executor re-runs a trial whose worker was lost (a cancelled
+        batch job), and that runner submits each trial once."""
+        owner = owner or runner_identity()
         path = self.claims_dir / f"{trial_id}.claim"
-        info = json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "time": time.time()})
+        info = json.dumps(dict(owner, worker_pid=os.getpid(), worker_host=socket.gethostname(),
+                               time=time.time())).encode()
         for _ in range(2):
             try:
                 fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
             except FileExistsError:
-                if self._stale(path):
+                held = _read_claim(path)
+                if held is not None and held.get("runner") == owner["runner"]:
+                    atomic_write(path, info)
+                elif self._stale(path):
                     try:
                         path.unlink()
                     except FileNotFoundError:
                         pass
                     continue
-                return False
-            with os.fdopen(fd, "w") as fh:
-                fh.write(info)
-                fh.flush()
-                os.fsync(fh.fileno())
+                else:
+                    return False
+            else:
+                with os.fdopen(fd, "wb") as fh:
+                    fh.write(info)
+                    fh.flush()
+                    os.fsync(fh.fileno())
             # a record written by another runner between our scan and this claim: not ours to run
             if self.record_path(trial_id).exists():
-                self.release(trial_id)
+                self.release(trial_id, owner)
                 return False
             return True
         return False
 
-    def release(self, trial_id: str) -> None:
-        (self.claims_dir / f"{trial_id}.claim").unlink(missing_ok=True)
+    def taken(self, trial_id: str, owner: dict) -> bool:
+        """Recorded, or claimed by a live runner other than ``owner`` (a runner's pre-check)."""
+        if self.record_path(trial_id).exists():
+            return True
+        path = self.claims_dir / f"{trial_id}.claim"
+        held = _read_claim(path)
+        if held is None:
+            return path.exists() and not self._stale(path)
+        return held.get("runner") != owner["runner"] and not self._stale(path)
+
+    def release(self, trial_id: str, owner: dict | None = None) -> None:
+        """Remove the claim; with ``owner``, only if that runner holds it."""
+        path = self.claims_dir / f"{trial_id}.claim"
+        if owner is not None:
+            held = _read_claim(path)
+            if held is None or held.get("runner") != owner["runner"]:
+                return
+        path.unlink(missing_ok=True)
+
+    def _own_claims(self, owner: dict) -> list[Path]:
+        if not self.claims_dir.exists():
+            return []
+        return [p for p in self.claims_dir.glob("*.claim")
+                if (_read_claim(p) or {}).get("runner") == owner["runner"]]
+
+    def release_all(self, owner: dict) -> None:
+        """Remove every claim ``owner`` holds (a runner that stops)."""
+        for p in self._own_claims(owner):
+            p.unlink(missing_ok=True)
+
+    def refresh_claims(self, owner: dict) -> None:
+        """Touch ``owner``'s claims: the heartbeat that runners on other hosts read (CLAIM_TTL_S)."""
+        for p in self._own_claims(owner):
+            try:
+                os.utime(p)
+            except FileNotFoundError:
+                pass
 
     @staticmethod
     def _stale(path: Path) -> bool:
-        """A claim whose owner process (on this host) is gone; unreadable old claims too."""
+        """A claim whose runner is gone: on this host its process has ended; on another host
+        (a store on a shared filesystem) it has not been refreshed for CLAIM_TTL_S. Unreadable
+        claims older than a minute too."""
+        info = _read_claim(path)
         try:
-            info = json.loads(path.read_text())
-        except (OSError, ValueError):
-            try:
-                return time.time() - path.stat().st_mtime > 60
-            except FileNotFoundError:
-                return True
+            age = time.time() - path.stat().st_mtime
+        except FileNotFoundError:
+            return True
+        if info is None:
+            return age > 60
         if info.get("host") != socket.gethostname():
-            return False
+            return age > CLAIM_TTL_S
         pid = int(info.get("pid", -1))
         if pid == os.getpid():
             return False
@@ -243,6 +298,25 @@ class Store:
         if not self.claims_dir.exists():
             return set()
         return {p.stem for p in self.claims_dir.glob("*.claim") if not self._stale(p)}
+
+
+#: A claim of a runner on another host that has not been refreshed for this long is abandoned
+#: (its runner refreshes its claims every CLAIM_REFRESH_S while it lives).
+CLAIM_TTL_S = 600.0
+CLAIM_REFRESH_S = 60.0
+
+
+def runner_identity() -> dict:
+    """Who owes a claimed trial's record: a unique runner token and its process and host."""
+    return {"runner": uuid.uuid4().hex, "pid": os.getpid(), "host": socket.gethostname()}
+
+
+def _read_claim(path: Path) -> dict | None:
+    try:
+        info = json.loads(path.read_bytes())
+    except (OSError, ValueError):
+        return None
+    return info if isinstance(info, dict) else None
 
 
 def _is_zombie(pid: int) -> bool:

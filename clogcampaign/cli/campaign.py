@@ -55,8 +55,11 @@ def plan(file, power, phi50, width, json_path):
 @click.option("--workers", type=click.IntRange(1, 1024), default=1, show_default=True)
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True)
 @click.option("--scheduler", default=None, help="Dask scheduler address (with --executor dask).")
-@click.option("--slurm", default=None, help="JSON of dask_jobqueue.SLURMCluster options "
-              "(with --executor dask), e.g. '{\"cores\": 8, \"memory\": \"16GB\", \"jobs\": 4}'.")
+@click.option("--slurm", default=None, help="JSON of the SLURM worker jobs (with --executor dask): "
+              "jobs, queue, account, cores, processes, memory, walltime, job_extra_directives, "
+              "job_script_prologue, interface, scheduler_host, local_directory, log_directory, "
+              "python; e.g. '{\"jobs\": 4, \"cores\": 8, \"memory\": \"16GB\", "
+              "\"walltime\": \"04:00:00\"}'.")
 @click.option("--force-new", is_flag=True, help="Discard a store holding a different campaign.")
 @click.option("--retry-failed", is_flag=True, help="Rerun trials recorded as failed.")
 @click.option("--max-trials", type=click.IntRange(min=1), default=None,
@@ -76,16 +79,18 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
         raise CampaignError("--slurm", "give either --scheduler or --slurm, not both")
     slurm_opts = None
     if slurm:
-        try:
-            slurm_opts = json.loads(slurm)
-            assert isinstance(slurm_opts, dict)
-        except (ValueError, AssertionError):
-            raise CampaignError("--slurm", "must be a JSON object of SLURMCluster options") from None
+        from ..slurm import parse_slurm_json
+        slurm_opts = parse_slurm_json(slurm).model_dump(exclude_unset=True)
     if executor == "dask":
         try:
             import dask.distributed  # noqa: F401
         except ImportError:
             raise CampaignError("--executor", "dask is not installed; pip install '.[dask]'") from None
+        if slurm_opts is not None:
+            try:
+                import dask_jobqueue  # noqa: F401
+            except ImportError:
+                raise CampaignError("--slurm", "dask-jobqueue is not installed; pip install '.[dask]'") from None
     model = get_model(spec.model)
     model.check(spec)
     from ..plan import derive_all

@@ -1,0 +1,119 @@
+"""Claims tell the truth: a trial is claimed when a worker starts it, so `clog status` shows what
+runs and a second runner on the same store takes the queued trials; stale claims are retaken."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import socket
+import subprocess
+import time
+
+from campaign_helpers import SYN, clog_cmd, run_clog, write_campaign
+from clogcampaign.store import CLAIM_TTL_S, Store, runner_identity
+
+
+def _store(tmp_path) -> Store:
+    st = Store(tmp_path / "s")
+    st.create(SYN.format(name="s", trials=1, cost=0), "new")
+    return st
+
+
+def _dead_pid() -> int:
+    p = subprocess.Popen(["true"])
+    p.wait()
+    return p.pid
+
+
+def test_claim_refused_while_another_live_runner_holds_it(tmp_path):
+    st = _store(tmp_path)
+    a, b = runner_identity(), runner_identity()
+    assert st.claim("t1", a)
+    assert not st.claim("t1", b) and st.taken("t1", b) and not st.taken("t1", a)
+    held = json.loads((st.claims_dir / "t1.claim").read_text())
+    assert held["runner"] == a["runner"] and held["pid"] == os.getpid()
+    assert held["worker_pid"] == os.getpid() and held["worker_host"] == socket.gethostname()
+    st.release("t1", b)                          # not b's to release
+    assert (st.claims_dir / "t1.claim").exists() and st.running() == {"t1"}
+    st.release("t1", a)
+    assert st.running() == set() and st.claim("t1", b)
+
+
+def test_same_runner_takes_over_its_own_claim(tmp_path):
+    """A re-executed trial (its worker job was cancelled) claims again under the same runner."""
+    st = _store(tmp_path)
+    a = runner_identity()
+    assert st.claim("t1", a)
+    assert st.claim("t1", a)
+
+
+def test_claim_of_a_dead_runner_on_this_host_is_stale(tmp_path):
+    st = _store(tmp_path)
+    dead = dict(runner_identity(), pid=_dead_pid())
+    assert st.claim("t1", dead)
+    assert st.running() == set()
+    other = runner_identity()
+    assert not st.taken("t1", other) and st.claim("t1", other)
+
+
+def test_claim_from_another_host_is_stale_only_after_the_ttl(tmp_path):
+    st = _store(tmp_path)
+    remote = dict(runner_identity(), host="elsewhere.invalid", pid=1)
+    assert st.claim("t1", remote)
+    me = runner_identity()
+    assert not st.claim("t1", me)                # refreshed recently: alive
+    path = st.claims_dir / "t1.claim"
+    old = time.time() - CLAIM_TTL_S - 5
+    os.utime(path, (old, old))
+    st.refresh_claims(me)                        # touches only me's claims
+    assert path.stat().st_mtime < time.time() - CLAIM_TTL_S
+    assert st.claim("t1", me)
+    os.utime(path, (old, old))
+    st.refresh_claims(me)                        # the heartbeat keeps it alive
+    assert path.stat().st_mtime > time.time() - 60
+
+
+def test_a_recorded_trial_is_not_claimed(tmp_path):
+    st = _store(tmp_path)
+    st.write_record("t1", {"status": "done"})
+    me = runner_identity()
+    assert st.taken("t1", me) and not st.claim("t1", me)
+    assert not (st.claims_dir / "t1.claim").exists()
+
+
+FOUR_SLOW = """\
+name: four
+seed: 5
+trials: 4
+model: synthetic-logistic
+synthetic: {phi50: 0.1, width: 0.03, cost_seconds: 8}
+grid:
+  phi: [0.1]
+"""
+
+
+def test_status_is_true_and_a_second_runner_takes_the_queued_trials(tmp_path):
+    """One runner of one worker on 4 slow trials holds one claim (the old driver claimed every
+    submitted trial up front); a second runner started then takes queued trials: each runs ≈ 2,
+    none runs twice (the counts add up to 4 records)."""
+    camp = write_campaign(tmp_path, text=FOUR_SLOW)
+    store = tmp_path / "shared"
+
+    def start():
+        return subprocess.Popen(clog_cmd("run", str(camp), "--store", str(store), "--workers", "1",
+                                         "--no-progress"), cwd=tmp_path, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+
+    first = start()
+    deadline = time.time() + 120
+    while time.time() < deadline and not list((store / "claims").glob("*.claim")):
+        time.sleep(0.05)
+    status = run_clog("status", str(store), cwd=tmp_path, check=True).stdout
+    assert re.search(r"\b1 running\b", status) and re.search(r"\b3 pending\b", status), status
+    second = start()
+    outs = [p.communicate(timeout=300) for p in (first, second)]
+    assert all(p.returncode == 0 for p in (first, second)), outs
+    ran = [int(o[0].split("ran ")[1].split(";")[0]) for o in outs]
+    assert sum(ran) == 4 and min(ran) >= 1, ran
+    assert len(list((store / "trials").glob("*.json"))) == 4
+    assert not list((store / "claims").glob("*.claim"))
