@@ -29,7 +29,7 @@ _CSS = """
 body{font-family:sans-serif;max-width:1100px;margin:1em auto;padding:0 1em;color:#222}
 .banner{background:#b30000;color:#fff;padding:.6em 1em;font-weight:bold;font-size:1.2em}
 .fid{background:#e6a100;color:#000;padding:.4em 1em;font-weight:bold}
-table{border-collapse:collapse;font-size:.8em;margin:.5em 0}
+table{border-collapse:collapse;font-size:.8em;margin:.5em 0;display:block;max-width:100%;overflow-x:auto}
 td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}
 figure{margin:1em 0} figcaption{font-size:.85em;color:#444}
 img{max-width:100%} pre{background:#f4f4f4;padding:.5em;font-size:.8em;overflow-x:auto}

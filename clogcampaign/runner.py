@@ -181,6 +181,7 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
     """Run every pending trial of ``spec`` into ``store`` (which must already exist)."""
     all_trials = expand_trials(spec)
     summary = RunSummary(total=len(all_trials))
+    store.clear_stale()
     finished = store.finished([t.trial_id for t in all_trials],
                               on_corrupt=lambda tid, p: summary.corrupt.append(str(p)))
     if retry_failed:

@@ -294,6 +294,14 @@ class Store:
             return False
         return _is_zombie(pid)
 
+    def clear_stale(self) -> None:
+        """Remove the claims of runners that are gone (e.g. killed between writing a record and
+        releasing its claim)."""
+        if self.claims_dir.exists():
+            for p in self.claims_dir.glob("*.claim"):
+                if self._stale(p):
+                    p.unlink(missing_ok=True)
+
     def running(self) -> set[str]:
         if not self.claims_dir.exists():
             return set()

@@ -54,6 +54,10 @@ def test_claim_of_a_dead_runner_on_this_host_is_stale(tmp_path):
     assert st.running() == set()
     other = runner_identity()
     assert not st.taken("t1", other) and st.claim("t1", other)
+    st.release("t1")
+    assert st.claim("t2", dead) and st.claim("t3", other)
+    st.clear_stale()                             # a runner's start sweeps the dead one's claims
+    assert {p.stem for p in st.claims_dir.glob("*.claim")} == {"t3"}
 
 
 def test_claim_from_another_host_is_stale_only_after_the_ttl(tmp_path):
