@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
-.PHONY: install test verify run bench clean
+.PHONY: install test verify run bench clean test-slurm test-browser
 
 install: $(STAMP)
 
@@ -17,6 +17,26 @@ $(STAMP): pyproject.toml
 
 test: install
 	$(BIN)/python -m pytest -q
+
+# A single-node SLURM cluster on localhost (Debian's slurmctld, slurmd, munge; tools/slurm-local.sh),
+# the tests marked slurm against it, and the cluster stopped again whatever they gave.
+SLURM_DIR ?= /tmp/clog-slurm
+test-slurm: install
+	CLOG_SLURM_DIR=$(SLURM_DIR) tools/slurm-local.sh up
+	SLURM_CONF=$(SLURM_DIR)/slurm.conf $(BIN)/python -m pytest -q -m slurm; \
+	  status=$$?; CLOG_SLURM_DIR=$(SLURM_DIR) tools/slurm-local.sh down; exit $$status
+
+# The report in headless Chromium (Debian's package) driven by Playwright for Python.
+BROWSER_STAMP := $(VENV)/.browser-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
+test-browser: install $(BROWSER_STAMP)
+	$(BIN)/python -m pytest -q -m browser
+
+$(BROWSER_STAMP): pyproject.toml
+	@command -v chromium >/dev/null || { apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null; }
+	$(BIN)/python -m pip install --quiet -e '.[test,dask,browser]'
+	@rm -f $(VENV)/.browser-*
+	@touch $@
 
 verify: install
 	$(BIN)/python -m pytest -q -m slow

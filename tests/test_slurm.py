@@ -67,7 +67,9 @@ def slurm():
 
 
 def _jobs_json(tmp_path: Path, jobs=2) -> str:
-    return json.dumps({"jobs": jobs, "cores": 1, "memory": "1GB", "walltime": "00:15:00",
+    """The README's example options (tests/test_slurm_options.py checks they are the same)."""
+    return json.dumps({"jobs": jobs, "queue": "debug", "cores": 1, "memory": "1GB",
+                       "walltime": "00:15:00", "job_extra_directives": ["--comment=clog"],
                        "interface": "lo", "log_directory": str(tmp_path / "slurm-logs"),
                        "local_directory": str(tmp_path / "dask-scratch")})
 
