@@ -157,7 +157,7 @@ def test_scancelled_worker_job_is_resumed_without_duplicate_or_lost_trial(slurm,
 
 
 def test_killed_driver_restarted_resumes(slurm, tmp_path):
-    camp = write_campaign(tmp_path, trials=1, cost=2.0)
+    camp = write_campaign(tmp_path, trials=1, cost=1.0)
     store = tmp_path / "slurm"
     p = _slurm_run(camp, store, tmp_path, start_new_session=True)
     _wait_records(store, 3, p)
