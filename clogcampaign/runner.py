@@ -16,6 +16,7 @@ import signal
 import time
 import traceback
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -23,8 +24,6 @@ from .provenance import code_version
 from .expand import Trial, trials as expand_trials
 from .models import get_model
 from .spec import CampaignSpec, parse_campaign
-from pathlib import Path
-
 from .store import CLAIM_REFRESH_S, Store, runner_identity
 
 _SPEC_CACHE: dict[str, CampaignSpec] = {}

@@ -90,7 +90,7 @@ name: four
 seed: 5
 trials: 4
 model: synthetic-logistic
-synthetic: {phi50: 0.1, width: 0.03, cost_seconds: 8}
+synthetic: {phi50: 0.1, width: 0.03, cost_seconds: 12}
 grid:
   phi: [0.1]
 """

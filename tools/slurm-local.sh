@@ -19,6 +19,7 @@ CONF=$DIR/slurm.conf
 NAME=clogcampaign-test
 HOST=$(hostname -s)
 PKGS="slurmctld slurmd slurm-client munge"
+MUNGE_PID=/run/munge/clog-munged.pid
 
 log() { echo "slurm-local: $*" >&2; }
 
@@ -83,7 +84,7 @@ start_munge() {
     [ -s /etc/munge/munge.key ] || { mungekey --create --force; chown munge:munge /etc/munge/munge.key; }
     mkdir -p /run/munge /var/log/munge /var/lib/munge
     chown munge:munge /run/munge /var/log/munge /var/lib/munge
-    runuser -u munge -- /usr/sbin/munged --pid-file="$DIR/munged.pid"
+    runuser -u munge -- /usr/sbin/munged --pid-file="$MUNGE_PID"   # munged runs as munge: its pid file lives in its own dir
     for _ in $(seq 50); do munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1 && return 0; sleep 0.1; done
     log "munged did not answer"; exit 1
 }
@@ -108,8 +109,8 @@ cmd_up() {
 cmd_down() {
     export SLURM_CONF=$CONF
     [ -f "$CONF" ] && scancel --quiet --user="$(id -un)" 2>/dev/null || true
-    for f in slurmd slurmctld munged; do
-        if alive "$DIR/$f.pid"; then kill "$(cat "$DIR/$f.pid")"; fi
+    for f in "$DIR/slurmd.pid" "$DIR/slurmctld.pid" "$MUNGE_PID"; do
+        if alive "$f"; then kill "$(cat "$f")"; fi
     done
     log "stopped"
 }
