@@ -47,7 +47,8 @@ def _chromium() -> str:
 def report(tmp_path_factory):
     d = tmp_path_factory.mktemp("browser")
     camp = write_campaign(d, text=REDUCED_SYN)
-    run_clog("run", str(camp), "--store", str(d / "store"), "--no-progress", cwd=d, check=True)
+    run_clog("run", str(camp), "--store", str(d / "store"), "--no-progress", cwd=d, check=True,
+             timeout=600)
     run_clog("analyze", str(d / "store"), "--n-boot", "50", cwd=d, check=True, timeout=600)
     run_clog("report", str(d / "store"), cwd=d, check=True, timeout=600)
     return d / "store" / "report" / "index.html"
