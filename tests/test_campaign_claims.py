@@ -9,7 +9,9 @@ import socket
 import subprocess
 import time
 
-from campaign_helpers import SYN, clog_cmd, run_clog, write_campaign
+from campaign_helpers import SYN, clog_cmd, write_campaign
+from clogcampaign.spec import load_campaign
+from clogcampaign.status import status_table
 from clogcampaign.store import CLAIM_TTL_S, Store, runner_identity
 
 
@@ -97,26 +99,30 @@ grid:
 
 
 def test_status_is_true_and_a_second_runner_takes_the_queued_trials(tmp_path):
-    """One runner of one worker on 4 slow trials holds one claim (the old driver claimed every
-    submitted trial up front); a second runner started then takes queued trials: each runs ≈ 2,
-    none runs twice (the counts add up to 4 records)."""
+    """Two runners of one worker each on one store, 4 slow trials: at no moment are more trials
+    claimed than workers run (the old driver claimed every submitted trial up front: 4 here, and
+    `clog status` said so), so each runner takes queued trials: each runs ≈ 2, none runs twice
+    (the counts add up to 4 records)."""
     camp = write_campaign(tmp_path, text=FOUR_SLOW)
+    spec, _ = load_campaign(camp)
     store = tmp_path / "shared"
-
-    def start():
-        return subprocess.Popen(clog_cmd("run", str(camp), "--store", str(store), "--workers", "1",
-                                         "--no-progress"), cwd=tmp_path, stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True)
-
-    first = start()
-    deadline = time.time() + 120
-    while time.time() < deadline and not list((store / "claims").glob("*.claim")):
+    st = Store(store)
+    procs = [subprocess.Popen(clog_cmd("run", str(camp), "--store", str(store), "--workers", "1",
+                                       "--no-progress"), cwd=tmp_path, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    most, status = 0, None
+    deadline = time.time() + 600
+    while any(p.poll() is None for p in procs) and time.time() < deadline:
+        n = len(st.running()) if st.claims_dir.exists() else 0
+        most = max(most, n)
+        if n and status is None:     # what `clog status` prints, read at once (the CLI's start-up
+            status = status_table(spec, st)   # on a loaded machine outlasts the run)
         time.sleep(0.05)
-    status = run_clog("status", str(store), cwd=tmp_path, check=True).stdout
-    assert re.search(r"\b1 running\b", status) and re.search(r"\b3 pending\b", status), status
-    second = start()
-    outs = [p.communicate(timeout=300) for p in (first, second)]
-    assert all(p.returncode == 0 for p in (first, second)), outs
+    outs = [p.communicate(timeout=60) for p in procs]
+    assert all(p.returncode == 0 for p in procs), outs
+    assert 1 <= most <= 2, most
+    m = re.search(r"(\d+) running", status or "")
+    assert m and 1 <= int(m.group(1)) <= 2, status
     ran = [int(o[0].split("ran ")[1].split(";")[0]) for o in outs]
     assert sum(ran) == 4 and min(ran) >= 1, ran
     assert len(list((store / "trials").glob("*.json"))) == 4

@@ -118,7 +118,9 @@ def test_sigkill_at_random_moments_then_resume_is_identical(tmp_path):
 
 
 def test_two_concurrent_runs_never_run_a_trial_twice(tmp_path):
-    camp = write_campaign(tmp_path, trials=3, cost=0.05)
+    # trials are claimed when a worker starts them, so the run must outlast the start-up skew of
+    # the two runners' workers for both to take part (48 × 0.5 s)
+    camp = write_campaign(tmp_path, trials=3, cost=0.5)
     store = tmp_path / "shared"
     procs = [subprocess.Popen(clog_cmd("run", str(camp), "--store", str(store), "--workers", "1",
                                        "--no-progress"), cwd=tmp_path, stdout=subprocess.PIPE,
