@@ -21,6 +21,24 @@ grid:
 zip: [[w_d, St]]
 """
 
+#: A tiny real LBM-DEM campaign: screening tier, reduced scene, D̄ = 0.25 (a trial is ~220 steps)
+TINY_LBM = """\
+name: tiny-lbm
+seed: 7
+trials: {trials}
+scene:
+  h_d: 4
+  l_d: 8
+  ridge:
+    count: 1
+  stop_D: 0.25
+  fidelity: screening
+grid:
+  w_d: 2.0
+  phi: [0.2]
+  St: 0.3
+"""
+
 
 def write_campaign(dirpath: Path, name="syn", trials=3, cost=0.0, text=None) -> Path:
     p = Path(dirpath) / f"{name}.yaml"

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from campaign_helpers import run_clog, write_campaign
+from campaign_helpers import TINY_LBM, run_clog, write_campaign
 from clogcampaign.vtk import FLUID_ARRAYS, PARTICLE_ARRAYS, PARTS, VTKWriter
 
 vtk = pytest.importorskip("vtk")
@@ -95,22 +95,6 @@ def test_vtk_files_read_back_with_names_units_and_index_order(tmp_path):
     np.testing.assert_array_equal(pts["velocity [m/s]"], snap["particles"]["velocity"])
 
 
-TINY_LBM = """\
-name: tiny-lbm
-seed: 7
-trials: 1
-scene:
-  h_d: 4
-  l_d: 8
-  ridge:
-    count: 1
-  stop_D: 0.25
-  fidelity: screening
-grid:
-  w_d: 2.0
-  phi: [0.2]
-  St: 0.3
-"""
 
 
 def test_clog_trial_vtk_output_is_read_by_vtk(tmp_path, monkeypatch):
@@ -118,7 +102,7 @@ def test_clog_trial_vtk_output_is_read_by_vtk(tmp_path, monkeypatch):
     is 0/1, the solid fraction in [0, 1], the flow moves, particles have radius d/2 = 2.5 µm and
     lie inside the grid; the .pvd indexes every snapshot in time order."""
     monkeypatch.setenv("NUMBA_NUM_THREADS", "1")     # the machine is shared
-    camp = write_campaign(tmp_path, text=TINY_LBM)
+    camp = write_campaign(tmp_path, text=TINY_LBM.format(trials=1))
     r = run_clog("trial", str(camp), "--point", "phi=0.2", "--vtk", "out", "--every", "50",
                  cwd=tmp_path, timeout=1800)
     assert r.returncode == 0, r.stderr[-2000:]

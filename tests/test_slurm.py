@@ -18,29 +18,13 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from campaign_helpers import clog_cmd, run_clog, write_campaign
+from campaign_helpers import TINY_LBM, clog_cmd, run_clog, write_campaign
 
 pytestmark = pytest.mark.slurm
 
 CLUSTER = "clogcampaign-test"   # tools/slurm-local.sh; the tests submit to no other cluster
 OUTCOMES = ["clogged", "status", "t_clog", "D_clog", "D_end", "seed", "trial_id", "ts_exits"]
 
-TINY_LBM = """\
-name: tiny-lbm
-seed: 7
-trials: 2
-scene:
-  h_d: 4
-  l_d: 8
-  ridge:
-    count: 1
-  stop_D: 0.25
-  fidelity: screening
-grid:
-  w_d: 2.0
-  phi: [0.2]
-  St: 0.3
-"""
 
 
 def _scontrol_cluster() -> str | None:
@@ -130,7 +114,7 @@ def test_tiny_lbm_dem_campaign_on_slurm_equals_the_local_run(slurm, tmp_path, mo
     a process and the same one loaded from the cache can differ in the last bit) and run them on
     one Numba thread (the SLURM jobs inherit the environment)."""
     monkeypatch.setenv("NUMBA_NUM_THREADS", "1")
-    camp = write_campaign(tmp_path, text=TINY_LBM)
+    camp = write_campaign(tmp_path, text=TINY_LBM.format(trials=2))
     _local(camp, tmp_path, "warm")
     ref = _local(camp, tmp_path)
     p = _slurm_run(camp, tmp_path / "slurm", tmp_path, jobs=1)
