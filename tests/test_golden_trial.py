@@ -9,10 +9,16 @@ state by SHA-256). A change that is meant to change the arithmetic must say so i
 regenerate the record with ``python tests/test_golden_trial.py --regenerate`` — never to make a
 refactor pass.
 
-Single Numba thread (the DEM and the reductions are then order-deterministic).
+Single Numba thread (the DEM and the reductions are then order-deterministic). The trial runs in
+a fresh interpreter with an empty Numba cache, so its code is always compiled in that process:
+code loaded from Numba's cache was measured to differ from freshly compiled code in the last bits
+(the same cold compile gives the same bits every time; docs/perf-notes.md), and a trial is
+chaotic enough to carry a last-bit difference into D̄'s fifth digit over a few thousand steps.
 """
 import hashlib
 import json
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -71,9 +77,29 @@ def _one_thread():
     numba.set_num_threads(old)
 
 
-def test_golden_trial_is_bit_identical_to_the_committed_record():
+_CHILD = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import numba
+numba.set_num_threads(1)
+from test_golden_trial import golden_record
+print("GOLDEN" + json.dumps(golden_record()))
+"""
+
+
+def cold_golden_record(cache_dir) -> dict:
+    """:func:`golden_record` in a fresh interpreter whose Numba cache is the empty ``cache_dir``."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir), NUMBA_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(Path(__file__).parent)], env=env,
+                         capture_output=True, text=True, timeout=3600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    line = next(ln for ln in out.stdout.splitlines() if ln.startswith("GOLDEN"))
+    return json.loads(line[len("GOLDEN"):])
+
+
+def test_golden_trial_is_bit_identical_to_the_committed_record(tmp_path):
     want = json.loads(GOLDEN.read_text())
-    got = golden_record()
+    got = cold_golden_record(tmp_path / "numba-cache")
     # the scalar outcome first, so a failure names what moved
     for k in ("status", "clogged", "steps", "n_injected", "n_exits", "n_present_end", "t_end",
               "D_end", "phi_achieved"):
@@ -91,6 +117,7 @@ def test_golden_trial_exercises_the_whole_step():
 
 
 if __name__ == "__main__" and "--regenerate" in sys.argv:
-    numba.set_num_threads(1)
-    GOLDEN.write_text(json.dumps(golden_record(), indent=1) + "\n")
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        GOLDEN.write_text(json.dumps(cold_golden_record(tmp), indent=1) + "\n")
     print(f"wrote {GOLDEN}")
