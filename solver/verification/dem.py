@@ -34,10 +34,11 @@ def _clean(x):
     return x
 
 
-def Record(name, group, value, reference, tolerance, units, passed, details=None):
+def Record(name, group, value, reference, tolerance, units, passed, details=None,
+           report_only=False, note=""):
     """A :class:`solver.verification.registry.Record` with plain-Python fields (JSON-ready)."""
     return _Record(name, group, float(value), float(reference), float(tolerance), units,
-                   bool(passed), _clean(details or {}))
+                   bool(passed), _clean(details or {}), bool(report_only), str(note))
 
 # The paper's scene (DESIGN §3): water, d = 5 µm, d/δx = 10, ν* = 1/6.
 D = 5e-6
