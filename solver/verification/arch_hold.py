@@ -163,3 +163,51 @@ def study(mus=(1.0, 0.6, 0.2), offsets=(0.0, 0.1, 0.2, 0.4), loads=(1.0, 10.0), 
                     if progress is not None:
                         progress(rows[-1])
     return rows
+
+
+#: The registered cases: (config, offset d, μ, load F_St) at each tier's realised geometry.
+CASES = (("line", 0.0, 1.0, 10.0), ("line", 0.0, 0.2, 10.0), ("single", 0.2, 1.0, 10.0))
+
+
+def expected_outcome(case: ArchCase) -> str:
+    """What rigid-sphere statics predicts (the reference of the registered records).
+
+    In-plane (offset 0) the arch's contact normals all lie in the x–z plane and pass through the
+    sphere centres, so normal forces alone balance a streamwise load whatever μ (the ridge corner
+    and the A–B contact carry it): *holds*. With B displaced spanwise the A–B normal has a y
+    component that nothing balances but friction, and a sphere with no rolling resistance rolls
+    round its neighbour: *fails*. Where W_r = 2 d an offset pair cannot touch at all: *no arch*."""
+    if case.config == "single" and case.offset_d > 0:
+        m = max_pair_offset_d(case.Wr_d)
+        return "no arch" if not (case.offset_d <= m + 1e-12) else "fails"
+    return "holds"
+
+
+def arch_records() -> list:
+    """Registered records: each tier's realised geometry × :data:`CASES`; value = largest
+    downstream displacement (d), passed when the outcome is the one :func:`expected_outcome`
+    predicts."""
+    from .registry import Record
+    out = []
+    for tier, (Wr, a) in tier_geometries().items():
+        for config, offset, mu, load in CASES:
+            c = ArchCase(Wr, a, mu, config, offset_d=offset, load=load)
+            r = hold_test(c)
+            outcome = "no arch" if not r["exists"] else ("holds" if r["held"] else "fails")
+            want = expected_outcome(c)
+            out.append(Record(
+                f"dem_arch_{tier}_{config}_off{offset:g}_mu{mu:g}", "dem", r["displacement_d"],
+                c.hold_d, 0.0, "d (downstream displacement; held below the reference)",
+                outcome == want,
+                {"tier": tier, "Wr_d": Wr, "a_d": a, "mu": mu, "config": config, "offset_d": offset,
+                 "load_F_St": load, "outcome": outcome, "expected": want,
+                 "capture_offset_d": max_pair_offset_d(Wr), "final_speed": r["final_speed"]}))
+    return out
+
+
+def _register():
+    from .registry import register
+    register("dem", quick=False)(arch_records)
+
+
+_register()
