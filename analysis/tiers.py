@@ -105,20 +105,19 @@ def scene_label(ds: xr.Dataset) -> str:
 
 
 def lattice_geometry(ds: xr.Dataset) -> str:
-    """w/d and ridge height a/d of the dataset's test cell as its lattice resolves them (walls and
-    ridges snap to nodes, so a tier changes the geometry too), from the campaign text it carries;
-    "" when the dataset carries no campaign (e.g. synthetic test data)."""
-    text = ds.attrs.get("campaign_yaml")
-    if not text:
+    """w/d, ridge height a/d and the recess-to-recess width W_r = w + a of the dataset's test cell
+    as its lattice resolves them (walls and ridges snap to nodes, so a tier changes the geometry
+    too), from the ``derived_w_d_effective``/``derived_a_d_effective`` variables ``clog collect``
+    writes; "" when the dataset carries none (e.g. synthetic data)."""
+    w, a = ds.get("derived_w_d_effective"), ds.get("derived_a_d_effective")
+    if w is None or a is None:
         return ""
-    from clogcampaign.expand import points
-    from clogcampaign.spec import parse_campaign
-    from solver import Scene
-    spec = parse_campaign(str(text))
-    p = points(spec)[0].params
-    der = Scene.from_campaign(p, spec.scene).derived
-    return (f"w/d {der['w_d_effective']:.3g}, a/d {der['a_d_effective']:.3g}, "
-            f"{der['nx']}×{der['ny']}×{der['nz']} nodes")
+    w = np.unique(np.asarray(w, dtype=float).ravel())
+    a = np.unique(np.asarray(a, dtype=float).ravel())
+    if w.size != 1 or a.size != 1:
+        raise ValueError(f"{ds.attrs.get('campaign_name')}: several lattice geometries; "
+                         "give one scene per dataset")
+    return f"w/d {w[0]:.3f}, a/d {a[0]:.3f}, W_r {w[0] + a[0]:.3f} d"
 
 
 def cells_of(ds: xr.Dataset) -> list[Cell]:

@@ -136,13 +136,17 @@ def test_a_dataset_with_two_scenes_is_refused():
         tiers.cells_of(ds2)
 
 
-def test_lattice_geometry_from_the_campaign_text():
+def test_lattice_geometry_from_the_collected_dataset(tmp_path):
+    """The realised geometry comes from the dataset clog collect builds (no solver import): at
+    d/δx 8, w = 1.8 d = 14.4 nodes snaps to 14 (1.75 d), a = 0.8 node to 1 (0.125 d)."""
+    from clogcampaign.collect import build_dataset
+    from clogcampaign.spec import parse_campaign
+    from clogcampaign.store import Store
     text = ("name: t\nseed: 1\ntrials: 1\nscene: {fidelity: standard, h_d: 3, l_d: 8, "
             "ridge: {count: 2}, stop_D: 10}\ngrid: {w_d: 1.8, St: 0.3, phi: 0.2}\n")
-    ds = make_ds("standard", {0.2: outcomes(1, 2)})
-    ds.attrs["campaign_yaml"] = text
-    # d/δx 8: w = 1.8 d = 14.4 nodes snaps to 14 (1.75 d), a = 0.8 node to 1 (0.125 d)
-    assert tiers.lattice_geometry(ds).startswith("w/d 1.75, a/d 0.125, ")
+    ds = build_dataset(parse_campaign(text), text, Store(tmp_path / "store"))
+    assert tiers.lattice_geometry(ds) == "w/d 1.750, a/d 0.125, W_r 1.875 d"
+    assert tiers.lattice_geometry(make_ds("standard", {0.2: outcomes(1, 2)})) == ""
 
 
 def test_budget_table_from_the_datasets_attribute():

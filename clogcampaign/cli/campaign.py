@@ -11,7 +11,7 @@ from ..errors import CampaignError
 from .common import load_campaign_file, main, open_store, store_for, user_errors
 
 #: Derived columns ``clog plan`` prints (all of them go to --json).
-PLAN_COLUMNS = ("v_mean_si", "St", "G_si", "Ad_w", "Ad_p", "A132", "A131", "tau", "dt_si", "v_mean_lu",
+PLAN_COLUMNS = ("w_d_effective", "a_d_effective", "v_mean_si", "St", "G_si", "Ad_w", "Ad_p", "A132", "A131", "tau", "dt_si", "v_mean_lu",
                 "mach_lu", "n_sub", "lbm_steps_estimate", "est_trial_s", "P_true")
 
 

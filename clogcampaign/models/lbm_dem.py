@@ -25,13 +25,22 @@ def check(spec) -> None:
                             "in this version yet; use model: synthetic-logistic for planning")
 
 
+#: The lattice-realised geometry a grid point runs in (the solver's snapped w/d, a/d, h/d, l/d):
+#: planned, written into the dataset, and read by the analysis without importing the solver.
+GEOMETRY_KEYS = ("w_d_effective", "a_d_effective", "h_d_effective", "l_d_effective")
+
+
 def derive(spec, params: dict) -> dict:
+    """The derived parameters of a grid point, with the lattice-realised geometry."""
     from solver.errors import ParameterError
     from solver.trial.derive import derive as _derive
     try:
-        return _derive(params, spec.scene)
+        der = dict(_derive(params, spec.scene))
     except ParameterError as exc:
         raise CampaignError(f"grid.{exc.field}", exc.message) from None
+    realised = build_scene(spec, params).derived
+    der.update({k: float(realised[k]) for k in GEOMETRY_KEYS})
+    return der
 
 
 def build_scene(spec, params: dict):
