@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
-.PHONY: install test verify run bench clean test-slurm test-browser
+.PHONY: install test verify run bench clean test-slurm test-browser reference-case-page
 
 install: $(STAMP)
 
@@ -44,6 +44,17 @@ verify: install
 run: install
 	$(BIN)/clog run campaigns/demo.yaml --workers 2
 	$(BIN)/clog report runs/demo
+
+# docs/reference-case.md from the committed trial records (each store collected first), the
+# stand-alone arch-hold records (clog verify --only dem) and campaigns/reference-case/study.yaml.
+REFCASE_STORES := $(wildcard records/reference-case-*)
+reference-case-page: install
+	@for s in $(REFCASE_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
+	  $(BIN)/clog collect $$s || exit 1; done
+	mkdir -p docs/reference-case
+	$(BIN)/clog verify --only dem --json docs/reference-case/dem-verify.json >/dev/null
+	$(BIN)/python -m analysis.reference_case campaigns/reference-case/study.yaml \
+	  --arch-json docs/reference-case/dem-verify.json --doc docs/reference-case.md
 
 bench: install
 	$(BIN)/clog bench lbm

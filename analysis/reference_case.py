@@ -1,0 +1,291 @@
+"""The reference-case page: P(clog) at the paper's reference case per tier, the ablations against
+their baselines, the exit-count histories and the stand-alone arch-hold study.
+
+Input: a study file (``campaigns/reference-case/study.yaml``) naming the stores (each collected:
+``DIR/dataset.nc``) and the comparisons, and optionally the JSON of ``clog verify --only dem
+--json`` for the arch-hold records. Output: ``docs/reference-case.md`` and its figures, every number
+generated from those inputs. Counts, intervals and exact tests are :mod:`analysis.tiers`' (Wilson
+95 % interval per cell; Fisher and Barnard exact tests and the Newcombe interval of a difference).
+
+``python -m analysis.reference_case campaigns/reference-case/study.yaml --arch-json FILE
+--doc docs/reference-case.md`` (``make reference-case-page`` collects the stores first).
+A study file that does not validate is one line naming the field, exit 2, nothing written.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+import yaml
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from .tiers import Cell, cells_of, compare, lattice_geometry
+
+SCENE_NOTE = ("Full paper scene (h/d 15, l/d 20, five ridge pairs, D̄ 200, d 5 µm, ρp/ρf 3.5, water) "
+              "unless a row says otherwise.")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Section(_Strict):
+    title: str
+    store: str
+    note: str = ""
+
+
+class Side(_Strict):
+    store: str
+    select: dict[str, float] = {}
+
+
+class ComparisonSpec(_Strict):
+    label: str
+    a: Side          # the baseline
+    b: Side          # the variant
+
+
+class Study(_Strict):
+    title: str
+    intro: str = ""
+    sections: list[Section]
+    comparisons: list[ComparisonSpec] = []
+
+
+def load_study(path) -> Study:
+    """The validated study file (ValueError with one line naming the field)."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+        return Study.model_validate(data)
+    except OSError as exc:
+        raise ValueError(f"{path}: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: not YAML ({str(exc).splitlines()[0]})") from None
+    except ValidationError as exc:
+        e = exc.errors()[0]
+        raise ValueError(f"{path}: {'.'.join(str(p) for p in e['loc']) or 'file'}: {e['msg']}") from None
+
+
+def open_store(root: Path, store: str) -> xr.Dataset | None:
+    """The store's collected dataset, or None when it has none yet."""
+    f = root / store / "dataset.nc"
+    if not f.is_file():
+        return None
+    with xr.open_dataset(f) as ds:
+        return ds.load()
+
+
+def _points(ds: xr.Dataset) -> list[dict]:
+    """Each combination of the non-φ grid axes (the dims of ``clogged`` other than phi/trial)."""
+    dims = [d for d in ds["clogged"].dims if d not in ("phi", "trial")]
+    out = [{}]
+    for d in dims:
+        out = [dict(p, **{d: float(v)}) for p in out for v in np.asarray(ds[d]).ravel()]
+    return out
+
+
+def _subset(ds: xr.Dataset, select: dict) -> xr.Dataset:
+    sel = {k: [v] for k, v in select.items()}
+    for d in ds["clogged"].dims:
+        if d not in ("phi", "trial") and d not in sel:
+            if ds.sizes[d] != 1:
+                raise ValueError(f"{ds.attrs.get('campaign_name')}: select a value of {d}")
+    return ds.sel(sel) if sel else ds
+
+
+def point_cells(ds: xr.Dataset, select: dict) -> list[Cell]:
+    return cells_of(_subset(ds, select))
+
+
+def final_exits(ds: xr.Dataset) -> np.ndarray:
+    """Cumulative exits at the end of each done trial (last sample), flattened."""
+    ex = np.asarray(ds["ts_exits"], dtype=float)
+    status = np.asarray(ds["status"]).astype(str)
+    last = np.where(np.isfinite(ex), ex, -np.inf).max(axis=-1)
+    return last[status == "done"]
+
+
+def _fmt(x, nd=2):
+    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
+
+
+def plot_exits(ds: xr.Dataset, path: Path, title: str) -> None:
+    """Cumulative exits against time per trial, one panel per grid point (figure 9c's view)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    pts = [(p, phi) for p in _points(ds) for phi in np.asarray(ds["phi"]).ravel()]
+    n = len(pts)
+    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.4), squeeze=False)
+    for ax, (p, phi) in zip(axes[0], pts):
+        sub = _subset(ds, p).sel(phi=phi)
+        t = np.asarray(sub["ts_t"], dtype=float).reshape(-1, sub.sizes["sample"])
+        ex = np.asarray(sub["ts_exits"], dtype=float).reshape(-1, sub.sizes["sample"])
+        cl = np.asarray(sub["clogged"]).astype(bool).ravel()
+        st = np.asarray(sub["status"]).astype(str).ravel()
+        for i in range(t.shape[0]):
+            if st[i] != "done":
+                continue
+            ax.plot(t[i] * 1e3, ex[i], color="C3" if cl[i] else "C0", lw=1.2,
+                    label="clogged" if cl[i] else "not clogged")
+        h, lab = ax.get_legend_handles_labels()
+        if h:
+            uniq = dict(zip(lab, h))
+            ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left")
+        ax.set_xlabel("t (ms)")
+        ax.set_ylabel("cumulative exits")
+        ax.set_title(", ".join(f"{k} {v:g}" for k, v in p.items()) + f", φ̄ {phi:g}", fontsize=9)
+    fig.suptitle(title, fontsize=10)
+    fig.text(0.01, 0.01, "generated by python -m analysis.reference_case", fontsize=6, color="0.4")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def arch_rows(records: list[dict]) -> list[str]:
+    """The arch-hold records of ``clog verify --only dem --json`` as markdown table rows."""
+    rows = [r for r in records if str(r.get("name", "")).startswith("dem_arch_")]
+    if not rows:
+        return ["No arch-hold records in the verification JSON."]
+    L = ["| case | geometry | μ | configuration | load (F_St) | outcome | downstream displacement (d) | expected | as expected |",
+         "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        d = r.get("details", {})
+        cap = d.get("capture_offset_d", math.nan)
+        cap = "none" if cap is None or (isinstance(cap, float) and math.isnan(cap)) else f"±{cap:.3f} d"
+        L.append(f"| {r['name']} | W_r {d.get('Wr_d', math.nan):.3f} d, a {d.get('a_d', math.nan):.3f} d, "
+                 f"capture {cap} | "
+                 f"{d.get('mu', math.nan):g} | {d.get('config', '?')}"
+                 f"{' offset ' + format(d.get('offset_d', 0), 'g') + ' d' if d.get('config') == 'single' else ''} | "
+                 f"{d.get('load_F_St', math.nan):g} | {d.get('outcome', '?')} | "
+                 f"{_fmt(r.get('value', math.nan), 3)} | {d.get('expected', '?')} | {'yes' if r.get('passed') else 'NO'} |")
+    return L
+
+
+def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources: list[str]) -> str:
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    figdir = doc.with_suffix("")
+    figdir.mkdir(parents=True, exist_ok=True)
+    L = [f"# {study.title}", "",
+         f"Generated by `python -m analysis.reference_case` on {now} from "
+         + ", ".join(f"`{s}`" for s in sources) + ". Do not edit by hand; regenerate with "
+         "`make reference-case-page`.", ""]
+    if study.intro:
+        L += [study.intro.strip(), ""]
+    L += [SCENE_NOTE, "",
+          "P is clogged / done trials with its Wilson 95 % interval; failed trials (numerical failure, "
+          "never an outcome) and pending trials are counted, not used. Exits: cumulative particle "
+          "exits at the end of each done trial.", ""]
+    cache: dict[str, xr.Dataset | None] = {}
+
+    def ds_of(store):
+        if store not in cache:
+            cache[store] = open_store(root, store)
+        return cache[store]
+
+    for sec in study.sections:
+        L += [f"## {sec.title}", "", f"Store `{sec.store}`."]
+        if sec.note:
+            L += ["", sec.note.strip()]
+        ds = ds_of(sec.store)
+        if ds is None:
+            L += ["", "No data yet (no collected dataset in the store).", ""]
+            continue
+        tier = ds.attrs.get("fidelity", "?")
+        L += ["", f"Tier `{tier}`; campaign `{ds.attrs.get('campaign_name', '?')}`; code "
+                  f"`{ds.attrs.get('code_version', '?')}`.", "",
+              "| point | lattice geometry | φ̄ | clogged / done | failed | pending | P | Wilson 95 % | D̄ at clog | exits at end | median wall s |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for p in _points(ds):
+            sub = _subset(ds, p)
+            for c in cells_of(sub):
+                lo, hi = c.wilson()
+                ex = final_exits(sub.sel(phi=[c.phi]))
+                L.append(f"| {', '.join(f'{k} {v:g}' for k, v in p.items())} | {lattice_geometry(sub) or 'not recorded'} | "
+                         f"{c.phi:g} | {c.clogged} / {c.done} | {c.failed} | {c.pending} | {_fmt(c.p)} | "
+                         f"[{_fmt(lo)}, {_fmt(hi)}] | {', '.join(f'{x:.0f}' for x in c.d_clog) or '–'} | "
+                         f"{', '.join(f'{x:.0f}' for x in ex) or '–'} | {_fmt(c.wall_time, 0)} |")
+        png = figdir / f"{Path(sec.store).name}-exits.png"
+        if (np.asarray(ds["status"]).astype(str) == "done").any():
+            plot_exits(ds, png, sec.title)
+            L += ["", f"![Exit counts against time, {sec.title}]({figdir.name}/{png.name})", "",
+                  "*Look at the slope: a clog flattens the curve to a constant (red); a gradual flattening "
+                  "before it is the arch propagation the paper's figure 9(c) shows.*"]
+        L.append("")
+    if study.comparisons:
+        L += ["## Ablations and comparisons", "",
+              "Each variant against its baseline at the same φ̄: P_variant − P_baseline with its Newcombe "
+              "95 % interval, Fisher's and Barnard's exact tests (two-sided). A difference whose interval "
+              "contains 0 is not excluded, and neither is any difference inside the interval.", "",
+              "| comparison | φ̄ | baseline k/n | variant k/n | difference | Newcombe 95 % | Fisher p | Barnard p |",
+              "|---|---|---|---|---|---|---|---|"]
+        for cmp in study.comparisons:
+            da, db = ds_of(cmp.a.store), ds_of(cmp.b.store)
+            if da is None or db is None:
+                L.append(f"| {cmp.label} | – | no data yet | | | | | |")
+                continue
+            ca = {c.phi: c for c in point_cells(da, cmp.a.select)}
+            cb = {c.phi: c for c in point_cells(db, cmp.b.select)}
+            for phi in sorted(set(ca) & set(cb)):
+                a, b = ca[phi], cb[phi]
+                if not (a.done and b.done):
+                    L.append(f"| {cmp.label} | {phi:g} | {a.clogged}/{a.done} | {b.clogged}/{b.done} | "
+                             "not enough trials | | | |")
+                    continue
+                k = compare(a, b)
+                L.append(f"| {cmp.label} | {phi:g} | {a.clogged}/{a.done} | {b.clogged}/{b.done} | "
+                         f"{k.diff:+.2f} | [{k.diff_ci[0]:+.2f}, {k.diff_ci[1]:+.2f}] | "
+                         f"{k.p_fisher:.3g} | {k.p_barnard:.3g} |")
+        L.append("")
+    L += ["## Does a two-particle arch hold? (stand-alone DEM)", ""]
+    if arch is None:
+        L.append("Not included: run with `--arch-json` (from `clog verify --only dem --json FILE`).")
+    else:
+        L += ["Cases of `solver/verification/arch_hold.py`: two particles at the upstream corner of a ridge "
+              "pair in each tier's realised geometry, a constant streamwise load with a linear drag standing in "
+              "for the fluid, Hertz + tangential history + Coulomb contacts. *line*: a row of such pairs "
+              "touching along y (periodic); *single*: one pair, B displaced spanwise by the offset. "
+              "The capture cross-section of the two-particle arch (the largest spanwise offset at which two "
+              "wall-riding spheres touch) is √(1 − (W_r/d − 1)²).", ""]
+        L += arch_rows(arch)
+    L.append("")
+    return "\n".join(L)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m analysis.reference_case",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("study", help="study file (campaigns/reference-case/study.yaml)")
+    ap.add_argument("--root", default=".", help="directory the study's store paths are relative to")
+    ap.add_argument("--arch-json", default=None, help="JSON of `clog verify --only dem --json`")
+    ap.add_argument("--doc", default=None, help="write the page here (default: print it)")
+    a = ap.parse_args(argv)
+    try:
+        study = load_study(a.study)
+        arch = None
+        if a.arch_json:
+            try:
+                arch = json.loads(Path(a.arch_json).read_text())
+            except (OSError, ValueError) as exc:
+                raise ValueError(f"--arch-json: {a.arch_json}: not a readable JSON file ({exc})") from None
+        doc = Path(a.doc) if a.doc else Path("reference-case.md")
+        text = render(study, Path(a.root), doc, arch, [a.study] + ([a.arch_json] if a.arch_json else []))
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if a.doc:
+        Path(a.doc).write_text(text, encoding="utf-8")
+    else:
+        print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,26 @@
+# What docs/reference-case.md shows (python -m analysis.reference_case; make reference-case-page).
+title: "The paper's reference case: w/d 1.8, G 8 MPa/m (St 0.105), mechanical"
+intro: >
+  Figure 9(c) of Di Vaira et al. (2023) shows five trials at w/d 1.8, St 0.1, φ̄ 0.07 (h/d 15,
+  l/d 20) whose exit rate falls as arches propagate to a clog within D̄ 200. Here: P at that case
+  at the paper tier, the coarser tiers, and ablations that ask how much of P the tiers' snapped
+  geometry and the project's modelling choices decide.
+sections:
+  - title: Paper tier (d/δx 10, realised w/d 1.8 exactly), φ̄ 0.07 and 0.14
+    store: records/reference-case-paper
+  - title: Paper tier, φ̄ 0.14 first (the same trials as the paper-tier campaign's φ̄ 0.14 point)
+    store: records/reference-case-paper-dense
+  - title: Standard tier (d/δx 8, realised w/d 1.75), coarse P(φ̄)
+    store: records/reference-case-standard
+  - title: "Realised width at the screening tier: w/d 1.8 → 1.833 (W_r 2 d) and 1.7 → 1.667 (W_r 1.833 d)"
+    store: records/reference-case-width-screening
+    note: >
+      At constant G. At W_r = w + a = 2 d two wall-riding particles touch only when exactly side by
+      side; at W_r 1.833 d they touch up to a spanwise offset of 0.55 d (the arch-hold section).
+comparisons:
+  - label: "paper tier (W_r 1.9 d) vs screening (W_r 2 d), w/d 1.8"
+    a: {store: records/reference-case-paper-dense}
+    b: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
+  - label: "screening, realised w/d 1.667 (W_r 1.833 d) vs 1.833 (W_r 2 d)"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
+    b: {store: records/reference-case-width-screening, select: {w_d: 1.7}}
