@@ -71,11 +71,15 @@ def test_ctrl_c_stops_cleanly_and_resume_finishes(tmp_path):
     p = subprocess.Popen(clog_cmd("run", str(camp), "--workers", "2", "--no-progress"), cwd=tmp_path,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     store = tmp_path / "runs" / "syn" / "trials"
-    deadline = time.time() + 60
+    # interrupt mid-run: once two trials are recorded (worker start-up takes tens of seconds on
+    # a loaded 2-core machine, so the wait is bounded generously, and a run that never got there
+    # fails here, saying so, rather than as a wrong exit code)
+    deadline = time.time() + 300
     while time.time() < deadline and not (store.exists() and len(list(store.glob("*.json"))) >= 2):
         time.sleep(0.05)
+    assert len(list(store.glob("*.json"))) >= 2, "no two trials recorded within 300 s"
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
+    out, err = p.communicate(timeout=300)
     assert p.returncode == 130, (out, err)
     assert "interrupted" in err and "resume" in err
     assert not list((tmp_path / "runs" / "syn" / "claims").glob("*.claim"))
