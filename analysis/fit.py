@@ -49,6 +49,7 @@ import numpy as np
 import xarray as xr
 
 from .bootstrap import bootstrap_phi, estimator, phi_at
+from .state import state_attrs
 from .logistic import SEP_COMPLETE, SEP_CONSTANT, SEP_LABELS, SEP_NONE, SEP_QUASI, separation_1d
 
 __all__ = ["fit_dataset", "fit_combination", "prob_name", "grouped", "other_dims", "fits_to_frame"]
@@ -284,6 +285,7 @@ def fit_dataset(ds: xr.Dataset, probabilities=(0.05, 0.95), n_boot=1000, seed=0,
         if k in out:
             out[k].attrs.update({"long_name": ln, "units": u})
     out.attrs = dict(ds.attrs)
+    out.attrs.update(state_attrs(ds))
     out.attrs.update({
         "analysis": "per-combination logistic regression of clogged on φ̄ (Di Vaira et al. 2023 "
                     "eq. 4.1), bootstrap CIs (Appendix resampling)",

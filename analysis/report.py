@@ -22,6 +22,7 @@ import xarray as xr  # noqa: E402
 
 from . import plots  # noqa: E402
 from .fit import fits_to_frame  # noqa: E402
+from .state import fits_current, pending_text, require_done  # noqa: E402
 
 __all__ = ["write_report", "choose_combinations", "derived_table"]
 
@@ -81,12 +82,19 @@ def _safe(s):
 
 def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max_combos: int = 4,
                  axes: list[str] | None = None, regime_axes: tuple[str, str] | None = None,
-                 survival: bool = True) -> pathlib.Path:
+                 survival: bool = True, fits_note: str = "") -> pathlib.Path:
     """Write ``out_dir/index.html`` and its figures; return the HTML path.
 
     ``axes``: axes for the φ̄5/φ̄95-against-axis figures (default: every axis with > 1 value);
-    ``regime_axes``: the two axes of the regime map (default: the first two axes, if any).
+    ``regime_axes``: the two axes of the regime map (default: the first two axes, if any);
+    ``fits_note``: a sentence on where the fits come from (shown under the banners).
+
+    Raises :class:`analysis.state.NoFinishedTrial` (before writing anything) when no trial of
+    ``ds`` is done. A dataset with pending trials gets a "N of M trials pending" banner; fits that
+    do not record ``ds``'s fingerprint get a "fits from another dataset" banner.
     """
+    counts = require_done(ds, "the dataset")
+    current, stale_why = fits_current(fits, ds)
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     figs: list[tuple[str, str, str]] = []  # (name, base64 png, caption)
@@ -133,6 +141,16 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
     if str(ds.attrs.get("reduced_scene", "no")).lower() != "no":
         parts.append("<div class='fid'>Reduced scene (not the paper's test cell / stop distance): "
                      f"{html.escape(str(ds.attrs.get('reduced_scene_differs', '')))}</div>")
+    pending = pending_text(counts)
+    if pending:
+        parts.append(f"<div class='banner pending'>INCOMPLETE CAMPAIGN — {html.escape(pending)} "
+                     f"({counts['done']} done, {counts['failed']} failed): every number below is "
+                     "from the finished trials only.</div>")
+    if not current:
+        parts.append(f"<div class='banner stale'>FITS FROM ANOTHER DATASET — {html.escape(stale_why)}"
+                     "; the fits table and the figures may not match the trials shown.</div>")
+    if fits_note:
+        parts.append(f"<p class='note'>{html.escape(fits_note)}</p>")
     parts.append(f"<h1>Clogging report: {html.escape(str(ds.attrs.get('campaign_name', '')))}</h1>")
     meta = {k: ds.attrs.get(k, "") for k in ("title", "model", "synthetic", "fidelity",
                                               "numerics_resolution", "numerics_collision",
@@ -142,7 +160,10 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
                                               "campaign_hash", "code_version", "created", "stop_D",
                                               "trials", "zip_dims")}
     meta.update({k: fits.attrs.get(k, "") for k in ("analysis", "analysis_method", "ci_method",
-                                                     "n_boot", "analysis_seed", "ci_level")})
+                                                     "n_boot", "analysis_seed", "ci_level",
+                                                     "dataset_hash")})
+    meta["trial counts"] = (f"{counts['total']} ({counts['done']} done, {counts['failed']} failed, "
+                      f"{counts['pending']} pending)")
     parts.append("<table>" + "".join(f"<tr><th>{html.escape(k)}</th><td style='text-align:left'>"
                                      f"{html.escape(str(v))}</td></tr>" for k, v in meta.items())
                  + "</table>")

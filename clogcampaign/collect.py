@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .errors import CampaignError
 from .expand import points as expand_points, trial_identity, trial_seed
 from .models import get_model
 from .provenance import code_version
@@ -202,6 +203,14 @@ def write_dataset(ds: xr.Dataset, path) -> None:
 
 
 def collect(spec: CampaignSpec, text: str, store: Store):
+    """Build the dataset from the store's records and write ``dataset.nc``.
+
+    A store in which no trial has finished (done or failed) is refused with a CampaignError and
+    nothing is written: an all-pending dataset would only be analysed into empty fits.
+    """
     ds = build_dataset(spec, text, store)
+    if not (ds["status"] != "pending").any():
+        raise CampaignError("DIR", f"{store.root}: no trial has finished yet "
+                            f"({ds['status'].size} pending); nothing to collect — run `clog run` first")
     write_dataset(ds, store.root / "dataset.nc")
     return ds

@@ -22,6 +22,8 @@ def status_table(spec: CampaignSpec, store: Store) -> str:
             counts.setdefault(axis, {}).setdefault(t.point.params[axis], Counter())[state] += 1
     states = ("done", "failed", "running", "pending")
     lines = [f"{spec.name}: " + ", ".join(f"{total[s]} {s}" for s in states) + f" of {len(all_trials)}"]
+    if total["done"] + total["failed"] == 0:
+        lines[0] += " (no trial has finished yet: nothing to collect or analyse)"
     for axis in spec.grid:
         lines.append(f"  {axis}:")
         for value in grid_values(spec)[axis]:
