@@ -11,6 +11,12 @@ coordinates) to all finished trials of the campaign, grouped per grid point as b
   exist; the fit then uses Firth's penalised likelihood (:func:`analysis.logistic.fit_logistic`)
   and the table is labelled ``method = "firth"`` (its standard errors are from the penalised
   information, Wald-type, and approximate).
+* Identifiability: before fitting, every covariate is checked on the grid points that have a
+  finished trial (:func:`identifiable_terms`). A covariate that is constant there (e.g. only one
+  w/d has finished) or a linear function of the intercept and the covariates kept before it (e.g.
+  two axes zipped together, or a partial store where two axes vary together) has no coefficient
+  the data can determine: it is dropped from the model and listed in :attr:`MultiFit.dropped`
+  with the reason; the coefficient table shows it with no value and that reason.
 * :meth:`MultiFit.phi_at` gives φ̄_P at any values of the other axes:
   φ̄_P = (logit P − β0 − Σ_{i≠φ̄} β_i X_i)/β_φ̄.
 """
@@ -27,7 +33,32 @@ from scipy import optimize, stats
 from .fit import other_dims
 from .logistic import fit_logistic
 
-__all__ = ["fit_multi", "MultiFit", "separated_lp"]
+__all__ = ["fit_multi", "MultiFit", "separated_lp", "identifiable_terms"]
+
+
+def identifiable_terms(X, names) -> tuple[list[int], dict[str, str]]:
+    """Columns of the design ``X`` (column 0 the intercept) the data can identify.
+
+    Returns (indices kept, {dropped name: reason}). A column is dropped when it is constant over
+    the rows or adds nothing to the rank of the intercept and the columns kept before it.
+    """
+    X = np.asarray(X, float)
+    keep, dropped = [0], {}
+    for j in range(1, X.shape[1]):
+        col = X[:, j]
+        if col.size == 0 or np.ptp(col) == 0:
+            val = f" ({names[j]} = {col[0]:g} only)" if col.size else ""
+            dropped[names[j]] = f"constant in the finished trials{val}"
+            continue
+        Z = X[:, keep + [j]].copy()
+        Z[:, 1:] = (Z[:, 1:] - Z[:, 1:].mean(0)) / Z[:, 1:].std(0)
+        if np.linalg.matrix_rank(Z, tol=1e-8 * np.sqrt(len(Z))) < len(keep) + 1:
+            others = ", ".join(names[k] for k in keep)
+            dropped[names[j]] = (f"a linear function of {others} in the finished trials "
+                                 "(the axes vary together there)")
+            continue
+        keep.append(j)
+    return keep, dropped
 
 
 def separated_lp(X, s, m) -> bool:
@@ -63,17 +94,32 @@ class MultiFit:
     n_trials: int
     n_rows: int
     attrs: dict = field(default_factory=dict)
+    #: covariates left out of the model because the data cannot identify them: {name: reason}
+    dropped: dict = field(default_factory=dict)
 
     @property
     def table(self) -> pd.DataFrame:
+        """One row per term: coef, se, z, p, 95 % Wald CI, method, and ``identified`` / ``note``
+        (dropped terms are listed with no numbers and the reason)."""
         z = self.beta / self.se
         q = stats.norm.ppf(0.975)
         df = pd.DataFrame({"term": self.names, "coef": self.beta, "se": self.se, "z": z,
                            "p": 2 * stats.norm.sf(np.abs(z)), "ci_lo": self.beta - q * self.se,
                            "ci_hi": self.beta + q * self.se})
         df["method"] = self.method
+        df["identified"] = True
+        df["note"] = ""
+        if self.dropped:
+            gone = pd.DataFrame({"term": list(self.dropped), "method": "dropped",
+                                 "identified": False,
+                                 "note": [f"dropped: {r}" for r in self.dropped.values()]})
+            df = pd.concat([df, gone], ignore_index=True)
         df.attrs = dict(self.attrs)
         return df
+
+    def describe_dropped(self) -> str:
+        """"w_d (constant in the finished trials (w_d = 1.2 only))", or "" when none is dropped."""
+        return "; ".join(f"{n} ({r})" for n, r in self.dropped.items())
 
     def logit(self, **values) -> np.ndarray:
         eta = self.beta[0]
@@ -86,6 +132,8 @@ class MultiFit:
 
     def phi_at(self, P: float, **others) -> np.ndarray:
         """φ̄ at which the model gives probability P, at the given values of the other axes."""
+        if "phi" not in self.names:
+            raise ValueError(f"φ̄ has no coefficient: dropped, {self.dropped.get('phi', 'not fitted')}")
         j = self.names.index("phi")
         rest = self.beta[0] + sum(b * np.asarray(others[n], float)
                                   for n, b in zip(self.names[1:], self.beta[1:]) if n != "phi")
@@ -122,7 +170,11 @@ def fit_multi(ds: xr.Dataset, axes: list[str] | None = None, method: str = "auto
                     np.issubdtype(c.dtype, np.number):
                 axes.append(name)
     X, s, m = _design(ds, axes)
-    names = ["const"] + list(axes)
+    if len(m) == 0:
+        raise ValueError("no finished trial: nothing to fit")
+    keep, dropped = identifiable_terms(X, ["const"] + list(axes))
+    X = X[:, keep]
+    names = [(["const"] + list(axes))[k] for k in keep]
     sep = separated_lp(X, s, m)
     if method == "mle" or (method == "auto" and not sep):
         import statsmodels.api as sm
@@ -143,4 +195,4 @@ def fit_multi(ds: xr.Dataset, axes: list[str] | None = None, method: str = "auto
         used = "firth"
     attrs = {k: ds.attrs.get(k) for k in ("synthetic", "fidelity", "campaign_name", "model")}
     return MultiFit(names=names, beta=beta, se=se, method=used, separated=sep,
-                    n_trials=int(m.sum()), n_rows=int(len(m)), attrs=attrs)
+                    n_trials=int(m.sum()), n_rows=int(len(m)), attrs=attrs, dropped=dropped)

@@ -45,3 +45,59 @@ def test_lp_separation_check():
     assert separated_lp(X, np.array([0, 0, 5, 5.0]), m)
     assert separated_lp(X, np.array([0, 0, 2, 5.0]), m)          # quasi-complete
     assert not separated_lp(X, np.array([0, 2, 1, 5.0]), m)
+
+
+def _only_first_w_d_finished(ds):
+    """A partial store: every trial at the second and later w/d still pending."""
+    st = ds["status"].values.copy()
+    st[1:] = "pending"
+    out = ds.copy()
+    out["status"] = (ds["status"].dims, st)
+    out["clogged"] = ds["clogged"].where(out["status"] == "done", False)
+    return out
+
+
+def test_axis_constant_in_the_finished_trials_is_dropped_and_said_to_be():
+    ds, _ = make_dataset(axes={"w_d": [1.2, 1.8, 2.4]}, trials=10, seed=7,
+                         phi50=lambda c: 0.05 + 0.08 * c["w_d"])
+    part = _only_first_w_d_finished(ds)
+    mf = fit_multi(part)
+    assert mf.names == ["const", "phi"], mf.names
+    assert "w_d" in mf.dropped and "constant" in mf.dropped["w_d"] and "1.2" in mf.dropped["w_d"]
+    tab = mf.table.set_index("term")
+    assert not tab.loc["w_d", "identified"] and np.isnan(tab.loc["w_d", "coef"])
+    assert np.isnan(tab.loc["w_d", "p"]) and "dropped" in tab.loc["w_d", "note"]
+    assert tab.loc[["const", "phi"], "identified"].all()
+    # const and φ̄ are the per-combination fit of w/d 1.2 alone (nothing split between const and w_d)
+    one = part.isel(w_d=[0])
+    ref = fit_multi(one, axes=["phi"])
+    np.testing.assert_allclose(mf.beta, ref.beta, rtol=1e-8)
+    np.testing.assert_allclose(mf.se, ref.se, rtol=1e-6)
+    assert "w_d" in mf.describe_dropped()
+
+
+def test_axes_that_vary_together_keep_only_the_first():
+    ds, _ = make_dataset(zipped={"w_d__St": {"w_d": [1.8, 2.4], "St": [0.1, 0.2]}}, trials=10,
+                         seed=8, phi50=lambda c: 0.05 + 0.08 * c["w_d"])
+    mf = fit_multi(ds, axes=["phi", "w_d", "St"])
+    assert mf.names == ["const", "phi", "w_d"] and "linear function" in mf.dropped["St"]
+    assert np.all(np.isfinite(mf.se))
+
+
+def test_phi_dropped_means_no_phi_at():
+    import pytest
+    ds, _ = make_dataset(axes={"w_d": [1.2, 1.8]}, phis=[0.2], trials=10, seed=9, width=0.5)
+    mf = fit_multi(ds, axes=["phi", "w_d"])
+    assert "phi" in mf.dropped
+    with pytest.raises(ValueError, match="φ̄ has no coefficient"):
+        mf.phi_at(0.05, w_d=1.2)
+
+
+def test_report_says_which_terms_were_dropped(tmp_path):
+    from analysis.fit import fit_dataset
+    from analysis.report import write_report
+    ds, _ = make_dataset(axes={"w_d": [1.2, 1.8, 2.4]}, trials=6, seed=7)
+    part = _only_first_w_d_finished(ds)
+    html = write_report(part, fit_dataset(part, n_boot=0), tmp_path / "r", survival=False,
+                        max_combos=1).read_text()
+    assert "Dropped, not identifiable from the finished trials: w_d (constant" in html
