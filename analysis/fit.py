@@ -24,6 +24,11 @@ How each combination is labelled (variables ``separation``, ``method``, ``censor
 * ``censored = "no_data"`` (no finished trial) or ``"one_phi"`` (finished trials at only one φ̄
   and mixed outcomes: the slope is not identifiable): all NaN.
 * ``phi5_extrapolated`` etc.: the point value lies outside the tested φ̄ range.
+* ``phi5_flag``, ``phi5_lo_flag``, ``phi5_hi_flag`` etc.: where each estimate and CI end lies —
+  ``tested``, ``extrapolated`` (outside the tested φ̄, inside the physical [0, 0.36]),
+  ``censored`` (beyond [0, 0.36]: the variable holds the bound, read "≤ 0" or "≥ 0.36"; the
+  number the fit gave is in ``phi5_unclipped`` etc.), ``unbounded`` (±inf) or ``none``. Only
+  ``tested`` values are drawn as estimates in the figures.
 * ``beta1_nonpositive``: the fitted P does not increase with φ̄ (β1 ≤ 0) — then φ̄5 > φ̄95, or
   both are ±inf when β1 = 0 exactly (no φ̄ dependence in the data); read as "no clogging trend".
 
@@ -49,6 +54,7 @@ import numpy as np
 import xarray as xr
 
 from .bootstrap import bootstrap_phi, estimator, phi_at
+from .phi_range import PHI_PHYSICAL, censor, phi_flags
 from .state import state_attrs
 from .logistic import SEP_COMPLETE, SEP_CONSTANT, SEP_LABELS, SEP_NONE, SEP_QUASI, separation_1d
 
@@ -267,15 +273,28 @@ def fit_dataset(ds: xr.Dataset, probabilities=(0.05, 0.95), n_boot=1000, seed=0,
     out["beta1_nonpositive"].attrs = {"long_name": "fitted P does not increase with φ̄ (β1 ≤ 0)",
                                       "units": ""}
     for j, (p, nm) in enumerate(zip(probabilities, names)):
-        out[nm] = (dims, ph[..., j])
-        out[nm].attrs = {"long_name": f"φ̄ at which P(clog) = {p:g} from the fitted (4.1)",
-                         "units": "1", "probability": p}
-        out[nm + "_lo"] = (dims, lo[..., j])
-        out[nm + "_lo"].attrs = {"long_name": f"lower end of the {100 * level:g} % {ci} "
-                                              f"bootstrap CI of {nm} (-inf = unbounded)", "units": "1"}
-        out[nm + "_hi"] = (dims, hi[..., j])
-        out[nm + "_hi"].attrs = {"long_name": f"upper end of the {100 * level:g} % {ci} "
-                                              f"bootstrap CI of {nm} (inf = unbounded)", "units": "1"}
+        what = {"": f"φ̄ at which P(clog) = {p:g} from the fitted (4.1)",
+                "_lo": f"lower end of the {100 * level:g} % {ci} bootstrap CI of {nm}",
+                "_hi": f"upper end of the {100 * level:g} % {ci} bootstrap CI of {nm}"}
+        for suffix, raw in (("", ph[..., j]), ("_lo", lo[..., j]), ("_hi", hi[..., j])):
+            v = nm + suffix
+            flags = phi_flags(raw, num["phi_min_tested"], num["phi_max_tested"])
+            out[v] = (dims, censor(raw))
+            out[v].attrs = {"long_name": what[suffix] + " (clipped to the physical "
+                            f"[{PHI_PHYSICAL[0]:g}, {PHI_PHYSICAL[1]:g}]; ±inf = unbounded; "
+                            f"see {v}_flag)", "units": "1"}
+            if suffix == "":
+                out[v].attrs["probability"] = p
+            out[v + "_flag"] = (dims, flags)
+            out[v + "_flag"].attrs = {
+                "long_name": f"where {v} lies: tested (within the tested φ̄), extrapolated "
+                             "(outside the tested φ̄, inside the physical range), censored "
+                             f"(beyond [{PHI_PHYSICAL[0]:g}, {PHI_PHYSICAL[1]:g}]: {v} holds the "
+                             "bound), unbounded (±inf), none (no value)", "units": ""}
+            out[v + "_unclipped"] = (dims, np.asarray(raw, float))
+            out[v + "_unclipped"].attrs = {"long_name": f"{v} before clipping to the physical "
+                                                        "range (meaningless where censored)",
+                                           "units": "1"}
         with np.errstate(invalid="ignore"):
             ext = (ph[..., j] < num["phi_min_tested"]) | (ph[..., j] > num["phi_max_tested"])
         out[nm + "_extrapolated"] = (dims, ext)

@@ -6,6 +6,11 @@ title ends with the dataset's provenance tag from :func:`provenance_tag` — "SY
 "reduced scene" for ``reduced_scene == "yes"`` — so no figure of a synthetic, cheaper-tier or
 reduced-scene campaign can pass for a paper-fidelity result.
 
+φ̄ values are drawn as estimates only where they lie inside the tested φ̄ range
+(:mod:`analysis.phi_range`): extrapolated values are open markers (labelled), values beyond the
+physical 0–0.36 are crosses at the bound ("censored, not an estimate"), CI bars with an open or
+censored end run to the axis edge, and φ̄ axes span the physical range, never the fit's tails.
+
 * :func:`probability_figure` — P = N_j/N_t against φ̄ with the fitted (4.1) curve, φ̄5/φ̄95 (fig. 12).
 * :func:`ci_band_figure` — bootstrap 95 % CI of φ̄ over P with error bars at φ̄5/φ̄95 (fig. 22).
 * :func:`phi_vs_axis_figure` — φ̄5/φ̄95 against any axis with CI error bars, light shading for
@@ -28,6 +33,7 @@ import xarray as xr  # noqa: E402
 
 from .bootstrap import bootstrap_phi, logit  # noqa: E402
 from .fit import grouped, other_dims  # noqa: E402
+from .phi_range import PHI_PHYSICAL, phi_flags  # noqa: E402
 
 __all__ = ["provenance_tag", "titled", "axes_of", "combo_label", "probability_figure",
            "ci_band_figure", "phi_vs_axis_figure", "regime_map_figure", "timeseries_figure",
@@ -100,12 +106,29 @@ def _curve(b0, b1, phis):
     return 1.0 / (1.0 + np.exp(-(b0 + b1 * phis)))
 
 
+def flags_of(f, v):
+    """The ``<v>_flag`` labels of a fits (sub)dataset, computed from the values for older fits."""
+    if v + "_flag" in f:
+        return np.asarray(f[v + "_flag"].values).astype(str)
+    return phi_flags(f[v].values, f["phi_min_tested"].values, f["phi_max_tested"].values)
+
+
+def _phi_window(x=()):
+    """x-limits of a φ̄ axis: the physical range (and the tested values), never the fit's tails."""
+    x = np.asarray(x, float)
+    lo = min(PHI_PHYSICAL[0], float(np.nanmin(x))) if x.size else PHI_PHYSICAL[0]
+    hi = max(PHI_PHYSICAL[1], float(np.nanmax(x))) if x.size else PHI_PHYSICAL[1]
+    pad = 0.02 * (hi - lo)
+    return lo - pad, hi + pad
+
+
 def probability_figure(ds, fits, idx: dict | None = None):
     """Figure 12: observed P per φ̄ (with binomial standard errors), fitted curve, φ̄5/φ̄95."""
     idx = full_index(ds, idx)
     x, s, m = _combo_data(ds, idx)
     f = fits.isel(idx) if idx else fits
     fig, ax = plt.subplots(figsize=(5.5, 4))
+    note = []
     if x.size:
         p = s / m
         ax.errorbar(x, p, yerr=np.sqrt(p * (1 - p) / m), fmt="o", color="k", capsize=2,
@@ -116,11 +139,16 @@ def probability_figure(ds, fits, idx: dict | None = None):
             ax.plot(grid, _curve(b0, b1, grid), "-", color=DARK,
                     label=f"fit (4.1), {str(f.method.values)}")
             for v, lab in (("phi5", "φ̄₅"), ("phi95", "φ̄₉₅")):
-                if v in f and np.isfinite(float(f[v])):
-                    ax.axvline(float(f[v]), ls="--", color="grey", lw=0.8)
-                    ax.text(float(f[v]), 0.5, f" {lab}={float(f[v]):.3f}", rotation=90,
-                            va="center", fontsize=8)
-    note = []
+                if v not in f or not np.isfinite(float(f[v])):
+                    continue
+                flag = str(flags_of(f, v))
+                if flag == "censored":
+                    note.append(f"{lab} beyond {PHI_PHYSICAL[0]:g}–{PHI_PHYSICAL[1]:g} (censored)")
+                    continue
+                extra = " (extrapolated)" if flag == "extrapolated" else ""
+                ax.axvline(float(f[v]), ls="--" if not extra else ":", color="grey", lw=0.8)
+                ax.text(float(f[v]), 0.5, f" {lab}={float(f[v]):.3f}{extra}", rotation=90,
+                        va="center", fontsize=8)
     if str(f.separation.values) not in ("none",):
         note.append(f"separation: {str(f.separation.values)}")
     if str(f.censored.values) != "none":
@@ -128,6 +156,7 @@ def probability_figure(ds, fits, idx: dict | None = None):
     ax.set_xlabel("φ̄")
     ax.set_ylabel("P")
     ax.set_ylim(-0.05, 1.05)
+    ax.set_xlim(*_phi_window(x))
     ax.legend(fontsize=7, loc="upper left")
     if note:
         ax.text(0.98, 0.02, "; ".join(note), transform=ax.transAxes, ha="right", fontsize=8,
@@ -159,16 +188,41 @@ def ci_band_figure(ds, fits, idx: dict | None = None, n_boot=None, seed=None):
                            ci=str(fits.attrs.get("ci_method", "percentile")))
         lo, hi = bt["lo"], bt["hi"]
         ok = np.isfinite(lo) & np.isfinite(hi)
-        ax.fill_betweenx(Pg[ok], lo[ok], hi[ok], color=LIGHT, alpha=0.7, label="95 % CI of φ̄ at P")
-        ax.plot((logit(Pg) - b0) / b1, Pg, "-", color=DARK, label="fit (4.1)")
-        for v, P in (("phi5", 0.05), ("phi95", 0.95)):
-            if v in f and np.isfinite(float(f[v])):
-                lo_, hi_ = float(f[v + "_lo"]), float(f[v + "_hi"])
-                xerr = [[float(f[v]) - lo_ if np.isfinite(lo_) else 0],
-                        [hi_ - float(f[v]) if np.isfinite(hi_) else 0]]
-                ax.errorbar([float(f[v])], [P], xerr=xerr, fmt="s", color="k", capsize=3)
+        win = _phi_window(x)
+        ax.fill_betweenx(Pg[ok], np.clip(lo[ok], *win), np.clip(hi[ok], *win), color=LIGHT,
+                         alpha=0.7, label="95 % CI of φ̄ at P")
+        curve = (logit(Pg) - b0) / b1
+        inside = (curve >= win[0]) & (curve <= win[1])
+        ax.plot(curve[inside], Pg[inside], "-", color=DARK, label="fit (4.1)")
+        tmin, tmax = float(x.min()), float(x.max())
+        ax.axvspan(win[0], tmin, color="0.85", lw=0, label="not tested: extrapolation")
+        ax.axvspan(tmax, win[1], color="0.85", lw=0)
+        for v, P, lab in (("phi5", 0.05, "φ̄₅"), ("phi95", 0.95, "φ̄₉₅")):
+            if v not in f or not np.isfinite(float(f[v])):
+                continue
+            flag = str(flags_of(f, v))
+            if flag == "censored":
+                ax.text(0.98, P, f"{lab} beyond {PHI_PHYSICAL[0]:g}–{PHI_PHYSICAL[1]:g} "
+                        "(censored)", transform=ax.get_yaxis_transform(), ha="right",
+                        va="center", fontsize=7, color="firebrick")
+                continue
+            val = float(f[v])
+            ends = []
+            for e in ("_lo", "_hi"):
+                ev = float(f[v + e])
+                if str(flags_of(f, v + e)) in ("censored", "unbounded"):
+                    ev = win[0] if e == "_lo" else win[1]   # open end: the bar runs to the edge
+                elif not np.isfinite(ev):
+                    ev = val
+                ends.append(ev)
+            xerr = [[max(val - ends[0], 0)], [max(ends[1] - val, 0)]]
+            measured = flag == "tested"
+            ax.errorbar([val], [P], xerr=xerr, fmt="s", color="k", capsize=3,
+                        mfc="k" if measured else "white",
+                        label=None if measured else f"{lab} extrapolated (outside the tested φ̄)")
         p = s / m
         ax.plot(x, p, "o", color="k", mfc="none", label="N_j/N_t")
+        ax.set_xlim(*win)
     else:
         ax.text(0.5, 0.5, f"no fitted curve (censored: {str(f.censored.values)})",
                 transform=ax.transAxes, ha="center")
@@ -193,7 +247,15 @@ def phi_vs_axis_figure(fits, axis: str, ymax: float | None = None):
     rest = [d for d in fits["phi5"].dims if d != dim]
     fig, ax = plt.subplots(figsize=(6, 4.2))
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    top = ymax if ymax is not None else float(np.nanmax(fits["phi_max_tested"].values)) * 1.05
+    if ymax is None:
+        shown = [fits["phi_max_tested"].values.astype(float)]
+        for v in ("phi5", "phi95"):
+            val = fits[v].values.astype(float)
+            shown.append(np.where(np.isfinite(val) & (flags_of(fits, v) != "censored"), val, np.nan))
+        top = min(float(np.nanmax(np.concatenate([a.ravel() for a in shown]))),
+                  PHI_PHYSICAL[1]) * 1.05
+    else:
+        top = ymax
     order = np.argsort(c.values)
     xs = c.values[order]
     shapes = [fits.sizes[d] for d in rest]
@@ -204,6 +266,7 @@ def phi_vs_axis_figure(fits, axis: str, ymax: float | None = None):
         col = colors[k % len(colors)]
         p5, p95 = f.phi5.values.astype(float), f.phi95.values.astype(float)
         lab = combo_label(fits, sel) if rest else None
+        p5, p95 = np.clip(p5, 0, top), np.clip(p95, 0, top)
         ok5, ok95 = np.isfinite(p5), np.isfinite(p95)
         lo95 = np.where(ok95, p95, top)
         band_lo = np.where(ok5, p5, np.nan)
@@ -211,12 +274,28 @@ def phi_vs_axis_figure(fits, axis: str, ymax: float | None = None):
         ax.fill_between(xs, np.where(ok95, p95, np.nan), top, color=DARK, alpha=0.65, lw=0)
         for v, mk, ls in (("phi5", "o", "-"), ("phi95", "s", "--")):
             val = f[v].values.astype(float)
-            lo = f[v + "_lo"].values.astype(float)
-            hi = f[v + "_hi"].values.astype(float)
-            fin = np.isfinite(val)
-            err = np.vstack([np.where(np.isfinite(lo), val - lo, 0), np.where(np.isfinite(hi), hi - val, 0)])
-            ax.errorbar(xs[fin], val[fin], yerr=err[:, fin], fmt=mk + ls, color=col, capsize=3,
-                        ms=5, label=f"{'φ̄₅' if v == 'phi5' else 'φ̄₉₅'}{' ' + lab if lab else ''}")
+            flag = flags_of(f, v)
+            fin = np.isfinite(val) & (flag != "censored")
+            ends = []
+            for e, edge in (("_lo", 0.0), ("_hi", top)):
+                ev = f[v + e].values.astype(float)
+                open_end = np.isin(flags_of(f, v + e), ("censored", "unbounded"))
+                ends.append(np.where(open_end, edge, np.where(np.isfinite(ev), ev, val)))
+            err = np.vstack([np.maximum(val - ends[0], 0), np.maximum(ends[1] - val, 0)])
+            meas = fin & (flag == "tested")
+            name = f"{'φ̄₅' if v == 'phi5' else 'φ̄₉₅'}{' ' + lab if lab else ''}"
+            ax.errorbar(xs[meas], val[meas], yerr=err[:, meas], fmt=mk + ls, color=col, capsize=3,
+                        ms=5, label=name)
+            ext = fin & (flag == "extrapolated")
+            if ext.any():
+                ax.errorbar(xs[ext], val[ext], yerr=err[:, ext], fmt=mk, color=col, capsize=3,
+                            ms=6, mfc="white", label=f"{name}, extrapolated (outside the tested φ̄)")
+            cz = np.isfinite(val) & (flag == "censored")
+            if cz.any():
+                text = f"beyond {PHI_PHYSICAL[0]:g}–{PHI_PHYSICAL[1]:g}: censored, not an estimate"
+                ax.plot(xs[cz], np.clip(val[cz], 0, top), "x", color=col, ms=9, mew=2,
+                        clip_on=False, label=None if text in labelled else text)
+                labelled.add(text)
             fr = fin & (f.method.values.astype(str) == "firth")
             if fr.any():
                 text = "separated: Firth fit (CI understated)"
@@ -251,13 +330,24 @@ def regime_map_figure(fits, x_axis: str, y_axis: str, var: str = "phi5"):
     keep = set(cx.dims) | set(cy.dims)
     others = {d: 0 for d in fits[var].dims if d not in keep}
     f = fits.isel(others) if others else fits
-    X, Y, V, C = xr.broadcast(f[x_axis], f[y_axis], f[var], f["censored"])
-    X, Y, V, C = (a.values.ravel() for a in (X, Y, V, C))
+    F = xr.DataArray(flags_of(f, var), dims=f[var].dims)
+    X, Y, V, C, F = xr.broadcast(f[x_axis], f[y_axis], f[var], f["censored"], F)
+    X, Y, V, C, F = (a.values.ravel() for a in (X, Y, V, C, F))
+    F = F.astype(str)
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    fin = np.isfinite(V.astype(float))
+    fin = np.isfinite(V.astype(float)) & np.isin(F, ("tested", "extrapolated"))
     sc = ax.scatter(X[fin], Y[fin], c=V[fin].astype(float), s=140, marker="s", cmap="viridis")
     if fin.any():
         fig.colorbar(sc, ax=ax, label=var.replace("phi", "φ̄_"))
+    ext = fin & (F == "extrapolated")
+    if ext.any():
+        ax.scatter(X[ext], Y[ext], marker="s", facecolors="none", edgecolors="firebrick", s=200,
+                   linewidths=1.5, label="extrapolated (outside the tested φ̄)")
+    cz = np.isfinite(V.astype(float)) & (F == "censored")
+    if cz.any():
+        ax.scatter(X[cz], Y[cz], marker="X", color="firebrick", s=100,
+                   label=f"beyond {PHI_PHYSICAL[0]:g}–{PHI_PHYSICAL[1]:g} (censored)")
+    fin = fin | cz
     for code, mk, lab in (("no_clog", "^", "no clog (φ̄₅ > max tested)"),
                           ("all_clogged", "v", "all clogged (φ̄₉₅ < min tested)")):
         sel = C.astype(str) == code

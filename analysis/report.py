@@ -21,10 +21,11 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from . import plots  # noqa: E402
-from .fit import fits_to_frame  # noqa: E402
+from .fit import fits_to_frame, prob_name  # noqa: E402
+from .phi_range import phi_text  # noqa: E402
 from .state import fits_current, pending_text, require_done  # noqa: E402
 
-__all__ = ["write_report", "choose_combinations", "derived_table"]
+__all__ = ["write_report", "choose_combinations", "derived_table", "fits_table"]
 
 _CSS = """
 body{font-family:sans-serif;max-width:1100px;margin:1em auto;padding:0 1em;color:#222}
@@ -58,6 +59,26 @@ def derived_table(ds: xr.Dataset):
     df = ds[names].to_dataframe().reset_index()
     drop = [c for c in df.columns if c in ("trial", "sample")]
     return df.drop(columns=drop).drop_duplicates()
+
+
+def fits_table(fits: xr.Dataset):
+    """The per-combination fits as the report shows them: φ̄ values as labelled text."""
+    df = fits_to_frame(fits)
+    out = df[[c for c in df.columns if c in set(fits.coords)]].copy()
+    probs = str(fits.attrs.get("probabilities", "0.05,0.95")).split(",")
+    for nm in [prob_name(float(p)) for p in probs if p.strip()]:
+        for suffix in ("", "_lo", "_hi"):
+            v = nm + suffix
+            if v + "_flag" in df.columns:
+                raw = df[v + "_unclipped"] if v + "_unclipped" in df.columns else df[v]
+                out[v] = [phi_text(a, f, r) for a, f, r in zip(df[v], df[v + "_flag"], raw)]
+            elif v in df.columns:
+                out[v] = df[v]
+    for c in ("separation", "method", "censored", "separation_gap_lo", "separation_gap_hi",
+              "beta1_nonpositive", "n_trials", "n_clogged", "n_failed", "n_pending"):
+        if c in df.columns:
+            out[c] = df[c]
+    return out
 
 
 def _fmt_table(df, max_rows=200):
@@ -168,13 +189,11 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
                                      f"{html.escape(str(v))}</td></tr>" for k, v in meta.items())
                  + "</table>")
     parts.append("<h2>Fits per combination</h2>")
-    cols = [c for c in fits_to_frame(fits).columns if c in set(fits.coords) or c in (
-        "phi5", "phi5_lo", "phi5_hi", "phi95", "phi95_lo", "phi95_hi", "separation", "method",
-        "censored", "separation_gap_lo", "separation_gap_hi", "phi5_extrapolated",
-        "phi95_extrapolated", "beta1_nonpositive", "n_trials", "n_clogged", "n_failed",
-        "n_pending")]
-    df = fits_to_frame(fits)
-    parts.append(_fmt_table(df[[c for c in cols if c in df.columns]]))
+    parts.append(_fmt_table(fits_table(fits)))
+    parts.append("<p>φ̄ values are labelled where they are not estimates inside the tested range: "
+                 "<i>extrapolated</i> (outside the tested φ̄, inside the physical 0–0.36), "
+                 "<i>censored</i> (the fit gives a value beyond 0–0.36: shown as ≤ 0 or ≥ 0.36), "
+                 "<i>unbounded</i> (±∞: the bootstrap gives no bound on that side).</p>")
     parts.append("<details><summary>How separation and censoring are labelled</summary><pre>"
                  f"{html.escape(str(fits.attrs.get('flags_doc', '')))}</pre></details>")
     multi_html = ""
