@@ -61,23 +61,108 @@ def fidelity_info(spec: CampaignSpec) -> dict:
     }
 
 
-def power_table(spec: CampaignSpec, phi50: float | None, width: float | None):
-    """Expected CI widths of φ̄5/φ̄95 against trials per φ̄ (analysis.power)."""
+def power_cases(spec: CampaignSpec, phi50: float | None, width: float | None) -> list[dict]:
+    """The truths ``clog plan --power`` simulates: [{"label", "phi50", "width"}].
+
+    ``--phi50``/``--width`` override; otherwise a synthetic campaign's own ``synthetic:`` block
+    is used, evaluated at every combination of the other axes (one case per distinct φ̄50, s).
+    """
+    for name, v in (("--phi50", phi50), ("--width", width)):
+        if v is not None and not (v > 0 if name == "--width" else 0 <= v <= 1):
+            raise CampaignError(name, "must be > 0" if name == "--width"
+                                else "must lie in [0, 1] (a solid fraction)")
+    if spec.synthetic is None and (phi50 is None or width is None):
+        raise CampaignError("--phi50", "give --phi50 and --width (a guessed φ̄50 and logistic "
+                            "width s): this campaign has no synthetic: block to take them from")
+    if phi50 is not None and width is not None:
+        return [{"label": "", "phi50": float(phi50), "width": float(width)}]
+    from .models.synthetic import _value
+    cases: dict = {}
+    others = [g for g in dims(spec) if "phi" not in g]
+    for p in points(spec):
+        key = (float(phi50) if phi50 is not None else _value(spec.synthetic.phi50, p.params),
+               float(width) if width is not None else _value(spec.synthetic.width, p.params))
+        label = ", ".join(f"{a}={p.params[a]:g}" for g in others for a in g)
+        cases.setdefault(key, []).append(label)
+    return [{"label": "; ".join(dict.fromkeys(labels)) if len(cases) > 1 else "",
+             "phi50": k[0], "width": k[1]} for k, labels in cases.items()]
+
+
+def power_table(spec: CampaignSpec, phi50: float | None, width: float | None, n_rep: int = 200,
+                n_boot: int = 200) -> list[dict]:
+    """Expected CI widths of φ̄5/φ̄95 against trials per φ̄ (analysis.power), one table per case
+    of :func:`power_cases`: [{"label", "phi50", "width", "table": DataFrame}]."""
     try:
         from analysis.power import power_table as _power
     except ImportError:
-        raise CampaignError("--power", "the analysis package has no power module yet") from None
-    if spec.synthetic is not None:
-        s = spec.synthetic
-        phi50 = phi50 if phi50 is not None else (s.phi50 if isinstance(s.phi50, (int, float)) else None)
-        width = width if width is not None else (s.width if isinstance(s.width, (int, float)) else None)
-    if phi50 is None or width is None:
-        raise CampaignError("--phi50", "give --phi50 and --width (guessed φ̄50 and logistic width)")
-    if width <= 0:
-        raise CampaignError("--width", "must be > 0")
+        raise CampaignError("--power", "the analysis package is not installed") from None
     phis = grid_values(spec)["phi"]
+    if len(phis) < 2:
+        raise CampaignError("grid.phi", "--power needs at least two φ̄ values")
     trials = sorted({10, 20, 40, spec.trials})
-    return _power(phi50, width, phis, trials)
+    return [dict(c, table=_power(c["phi50"], c["width"], phis, trials, n_rep=n_rep, n_boot=n_boot))
+            for c in power_cases(spec, phi50, width)]
+
+
+def _half(width: float, frac_open: float) -> str:
+    if width != width:
+        return "no CI (no simulated campaign could be fitted)"
+    if frac_open >= 0.5:
+        return f"UNBOUNDED (in {100 * frac_open:.0f} % of campaigns)"
+    txt = f"± {width / 2:.2g}"
+    return txt + (f" (unbounded in {100 * frac_open:.0f} %)" if frac_open >= 0.005 else "")
+
+
+def power_summary(spec: CampaignSpec, results: list[dict]) -> str:
+    """``clog plan --power`` in words: "10 trials per φ̄ → φ̄5 ± 0.03, φ̄95 ± 0.03" per case."""
+    phis = grid_values(spec)["phi"]
+    first = results[0]["table"] if results else None
+    lines = [f"{spec.name}: expected 95 % CI of φ̄5 and φ̄95 (half of the median width) against "
+             f"trials per φ̄, at the planned φ̄ {min(phis):g}–{max(phis):g} ({len(phis)} values)",
+             "SYNTHETIC planning estimate: logistic truth P = 1/(1 + exp(−(φ̄ − φ̄50)/s)), "
+             f"{int(first['n_rep'].iloc[0]) if first is not None else 0} simulated campaigns per "
+             "row; no simulation was run"]
+    for r in results:
+        df = r["table"]
+        t = df.iloc[0]
+        head = f"{r['label']}: " if r["label"] else ""
+        lines.append(f"{head}φ̄50 {r['phi50']:g}, s {r['width']:g} → true φ̄5 {t.true_phi5:.3g}, "
+                     f"φ̄95 {t.true_phi95:.3g}")
+        for name in ("phi5", "phi95"):
+            flag = t[f"true_{name}_flag"]
+            sub = "φ̄5" if name == "phi5" else "φ̄95"
+            if flag == "censored":
+                lines.append(f"  note: the true {sub} {t['true_' + name]:.3g} lies beyond the "
+                             "physical φ̄ range 0–0.36: no campaign can measure it")
+            elif flag == "extrapolated":
+                lines.append(f"  note: the true {sub} {t['true_' + name]:.3g} lies outside the "
+                             "planned φ̄ values: its estimate would be an extrapolation")
+        for _, row in df.iterrows():
+            lines.append(f"  {int(row.trials_per_phi):>3d} trials per φ̄ ({int(row.n_trials)} trials)"
+                         f" → φ̄5 {_half(row.phi5_ci_width_median, row.phi5_frac_unbounded)}, "
+                         f"φ̄95 {_half(row.phi95_ci_width_median, row.phi95_frac_unbounded)}")
+    lines.append("± : half the median 95 % CI width (CIs clipped to the physical 0–0.36); "
+                 "unbounded: the share of simulated campaigns whose CI runs past 0–0.36 or to ±∞ "
+                 "(UNBOUNDED: most of them; plan more trials or other φ̄). All columns: --json FILE.")
+    return "\n".join(lines)
+
+
+def power_json(spec: CampaignSpec, results: list[dict]) -> dict:
+    """The full ``--power`` tables (every column of analysis.power.power_table) as JSON data."""
+    import math
+
+    def clean(v):
+        if isinstance(v, float) and not math.isfinite(v):
+            return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
+        return v.item() if hasattr(v, "item") else v
+
+    return {"campaign": spec.name, "synthetic_estimate": True,
+            "note": "synthetic-logistic planning estimate; no simulation was run; widths of the "
+                    "CIs clipped to 0-0.36; *_frac_unbounded: share of CIs running past 0-0.36 "
+                    "or to +-inf",
+            "cases": [{"label": r["label"], "phi50": r["phi50"], "width": r["width"],
+                       "rows": [{k: clean(v) for k, v in row.items()}
+                                for row in r["table"].to_dict("records")]} for r in results]}
 
 
 def _budget_text(text: str) -> str:

@@ -31,3 +31,15 @@ def test_power_table_is_reproducible_and_validates():
     assert a.equals(b)
     with pytest.raises(ValueError):
         power_table(0.2, -1.0, [0.1, 0.2], [8])
+
+
+def test_power_widths_never_count_an_open_interval_as_a_number():
+    # the demo's planned φ̄ with a wide guessed transition: true φ̄95 0.397 lies beyond 0.36
+    df = power_table(0.25, 0.05, [0.12, 0.24, 0.36], [3, 10], n_rep=20, n_boot=50, seed=2)
+    assert list(df.true_phi95_flag) == ["censored"] * 2
+    assert list(df.true_phi5_flag) == ["extrapolated"] * 2
+    for c in ("phi5_ci_width_median", "phi5_ci_width_mean", "phi95_ci_width_median",
+              "phi95_ci_width_mean", "phi5_rmse", "phi95_rmse"):
+        assert np.all(df[c] <= 0.36), (c, df[c].tolist())
+    assert np.all(df.phi95_frac_unbounded > 0.5)
+    assert np.all(df.frac_unbounded_ci >= df[["phi5_frac_unbounded", "phi95_frac_unbounded"]].max(axis=1))

@@ -19,17 +19,26 @@ PLAN_COLUMNS = ("w_d_effective", "a_d_effective", "v_mean_si", "St", "G_si", "Ad
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.option("--power", is_flag=True, help="Expected CI width of φ̄5/φ̄95 vs trials per φ̄ "
               "(synthetic-logistic model), before any simulation.")
-@click.option("--phi50", type=float, default=None, help="Guessed φ̄50 for --power.")
-@click.option("--width", type=float, default=None, help="Guessed logistic width s for --power.")
-@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
+@click.option("--phi50", type=float, default=None, help="Guessed φ̄50 for --power (default: the "
+              "campaign's synthetic: block).")
+@click.option("--width", type=float, default=None, help="Guessed logistic width s for --power "
+              "(default: the campaign's synthetic: block).")
+@click.option("--n-rep", type=click.IntRange(10, 10_000), default=200, show_default=True,
+              help="Simulated campaigns per row of --power (fewer: faster, noisier).")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None,
+              help="Also write the full table to this JSON file (the derived parameters per grid "
+                   "point; with --power, every column of the CI-width table).")
 @user_errors
-def plan(file, power, phi50, width, json_path):
-    """Show grid points, trials and derived parameters of a campaign (writes nothing)."""
-    from ..plan import plan_table, power_table
+def plan(file, power, phi50, width, n_rep, json_path):
+    """Show grid points, trials and derived parameters of a campaign (writes nothing but --json)."""
+    from ..plan import plan_table, power_json, power_summary, power_table
     spec, text = load_campaign_file(file)
     if power:
-        table = power_table(spec, phi50, width)
-        click.echo(table.to_string(index=False))
+        results = power_table(spec, phi50, width, n_rep=n_rep)
+        click.echo(power_summary(spec, results))
+        if json_path:
+            Path(json_path).write_text(json.dumps(power_json(spec, results), indent=1))
+            click.echo(f"full table: {json_path}")
         return
     info, rows = plan_table(spec)
     for k, v in info.items():
