@@ -167,6 +167,9 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
         parts.append(f"<div class='banner pending'>INCOMPLETE CAMPAIGN — {html.escape(pending)} "
                      f"({counts['done']} done, {counts['failed']} failed): every number below is "
                      "from the finished trials only.</div>")
+    if int(ds.attrs.get("corrupt_records", 0) or 0):
+        parts.append("<div class='banner corrupt'>DAMAGED RECORDS — "
+                     f"{html.escape(str(ds.attrs.get('corrupt_records_note', '')))}.</div>")
     if not current:
         parts.append(f"<div class='banner stale'>FITS FROM ANOTHER DATASET — {html.escape(stale_why)}"
                      "; the fits table and the figures may not match the trials shown.</div>")

@@ -102,7 +102,8 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
             ids[tid] = p.index + (t,)
             tid_arr[p.index + (t,)] = tid
             seeds[p.index + (t,)] = trial_seed(spec.seed, tid)
-    records = store.finished(list(ids))
+    corrupt: list = []
+    records = store.finished(list(ids), on_corrupt=lambda tid, path: corrupt.append(str(path)))
     for tid, rec in records.items():
         ix = ids[tid]
         status[ix] = rec.get("status", "failed")
@@ -177,6 +178,10 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
         "stop_D": float(spec.scene.stop_D), "trials": int(spec.trials),
         "zip_dims": ",".join(n for g, n in zip(groups, names) if len(g) > 1),
         "description": spec.description,
+        "corrupt_records": len(corrupt),
+        "corrupt_records_note": (f"{len(corrupt)} truncated or altered trial record(s) moved aside "
+                                 f"({', '.join(corrupt)}); their trials are pending a rerun"
+                                 if corrupt else "none"),
         "source": "clogcampaign (Di Vaira et al., J. Fluid Mech. 2023 method)",
     }
     return xr.Dataset(data_vars=data_vars, coords=coords, attrs=attrs)

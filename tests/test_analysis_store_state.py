@@ -155,3 +155,28 @@ def test_report_refits_when_the_store_grew_and_honours_n_boot(tmp_path):
     assert "not used" not in r.stderr
     html = (store / "report" / "index.html").read_text()
     assert "<th>n_boot</th><td style='text-align:left'>40</td>" in html
+
+
+def test_truncated_and_tampered_records_are_reported_not_pending(tmp_path):
+    import json
+    camp = write_campaign(tmp_path, name="syn", trials=2)
+    store = tmp_path / "runs" / "syn"
+    run_clog("run", str(camp), "--no-progress", "--max-trials", "6", cwd=tmp_path, check=True)
+    recs = sorted((store / "trials").glob("*.json"))
+    recs[0].write_bytes(recs[0].read_bytes()[:40])                           # truncated
+    body = json.loads(recs[1].read_text())
+    assert '"status": "done"' in body["payload"]
+    body["payload"] = body["payload"].replace('"status": "done"', '"status": "failed"')  # tampered
+    recs[1].write_text(json.dumps(body))
+    r = run_clog("status", str(store), cwd=tmp_path, check=True)
+    assert "4 done, 0 failed, 0 running, 26 pending, 2 corrupt of 32" in r.stdout, r.stdout
+    assert "2 corrupt trial record(s)" in r.stdout and recs[0].name in r.stdout
+    assert recs[0].exists() and recs[1].exists()          # status changes nothing
+    r = run_clog("collect", str(store), cwd=tmp_path, check=True)
+    assert "warning: 2 truncated or altered trial record(s) moved aside" in r.stderr, r.stderr
+    ds = xr.load_dataset(store / "dataset.nc")
+    assert ds.attrs["corrupt_records"] == 2 and "pending a rerun" in ds.attrs["corrupt_records_note"]
+    r = run_clog("status", str(store), cwd=tmp_path, check=True)
+    assert "2 record(s) found corrupt earlier and moved aside" in r.stdout
+    write_report(ds, fit_dataset(ds, n_boot=0), tmp_path / "rep", survival=False, max_combos=1)
+    assert "DAMAGED RECORDS" in (tmp_path / "rep" / "index.html").read_text()

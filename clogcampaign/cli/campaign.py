@@ -140,5 +140,7 @@ def collect(dir):
     from ..collect import collect as _collect
     spec, text, st = open_store(dir)
     ds = _collect(spec, text, st)
+    if ds.attrs.get("corrupt_records"):
+        click.echo(f"warning: {ds.attrs['corrupt_records_note']}; `clog run` reruns them", err=True)
     n = {s: int((ds["status"] == s).sum()) for s in ("done", "failed", "pending")}
     click.echo(f"{st.root / 'dataset.nc'}: {n['done']} done, {n['failed']} failed, {n['pending']} pending")
