@@ -132,7 +132,8 @@ def probability_figure(ds, fits, idx: dict | None = None):
     if x.size:
         p = s / m
         ax.errorbar(x, p, yerr=np.sqrt(p * (1 - p) / m), fmt="o", color="k", capsize=2,
-                    label="simulations (N_j/N_t ± s.e.)")
+                    label=("synthetic trials" if str(ds.attrs.get("synthetic", "no")).lower()
+                           == "yes" else "simulations") + " (N_j/N_t ± s.e.)")
         grid = np.linspace(min(x.min(), 0), max(x.max(), 0.36) * 1.05, 300)
         b0, b1 = float(f.beta0), float(f.beta1)
         if np.isfinite(b0) and np.isfinite(b1):

@@ -61,6 +61,14 @@ def derived_table(ds: xr.Dataset):
     return df.drop(columns=drop).drop_duplicates()
 
 
+def plain_text(text: str) -> str:
+    """Docstring markup (``code``, :func:`name`, *emphasis*) as plain text for a reader."""
+    import re
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", text)
+    text = re.sub(r"``([^`]+)``", r"\1", text)
+    return re.sub(r"(?<![\w*])\*([^*\s][^*]*?)\*(?![\w*])", r"\1", text)
+
+
 def fits_table(fits: xr.Dataset):
     """The per-combination fits as the report shows them: φ̄ values as labelled text."""
     df = fits_to_frame(fits)
@@ -176,13 +184,15 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
     if fits_note:
         parts.append(f"<p class='note'>{html.escape(fits_note)}</p>")
     parts.append(f"<h1>Clogging report: {html.escape(str(ds.attrs.get('campaign_name', '')))}</h1>")
-    meta = {k: ds.attrs.get(k, "") for k in ("title", "model", "synthetic", "fidelity",
-                                              "numerics_resolution", "numerics_collision",
-                                              "numerics_tau", "numerics_precision",
-                                              "fidelity_budget", "reduced_scene",
-                                              "reduced_scene_differs",
-                                              "campaign_hash", "code_version", "created", "stop_D",
-                                              "trials", "zip_dims")}
+    synthetic = str(ds.attrs.get("synthetic", "no")).lower() == "yes"
+    keys = ("title", "model", "synthetic", "fidelity", "numerics_resolution",
+            "numerics_collision", "numerics_tau", "numerics_precision", "fidelity_budget",
+            "reduced_scene", "reduced_scene_differs", "campaign_hash", "code_version", "created",
+            "stop_D", "trials", "zip_dims")
+    if synthetic:  # a statistical model has no lattice, scene or error budget
+        keys = tuple(k for k in keys if not k.startswith(("numerics_", "fidelity_budget",
+                                                          "reduced_scene")))
+    meta = {k: ds.attrs.get(k, "") for k in keys}
     meta.update({k: fits.attrs.get(k, "") for k in ("analysis", "analysis_method", "ci_method",
                                                      "n_boot", "analysis_seed", "ci_level",
                                                      "dataset_hash")})
@@ -198,7 +208,7 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
                  "<i>censored</i> (the fit gives a value beyond 0–0.36: shown as ≤ 0 or ≥ 0.36), "
                  "<i>unbounded</i> (±∞: the bootstrap gives no bound on that side).</p>")
     parts.append("<details><summary>How separation and censoring are labelled</summary><pre>"
-                 f"{html.escape(str(fits.attrs.get('flags_doc', '')))}</pre></details>")
+                 f"{html.escape(plain_text(str(fits.attrs.get('flags_doc', ''))))}</pre></details>")
     multi_html = ""
     try:
         from .multifit import fit_multi
@@ -221,10 +231,15 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
             from .survival import fit_survival
 
             sv = fit_survival(ds)
-            for k, idx in enumerate(combos[:2]):
+            shown = combos[:2]
+            for k, idx in enumerate(shown):
                 add(f"survival_{k}", plots.survival_figure(ds, sv, idx),
                     "P(clog) for other run lengths from the exponential time-to-clog model "
                     f"(right-censored at the stop) — {plots.combo_label(fits, idx)}.")
+            if len(combos) > len(shown):
+                parts.append(f"<p>Survival figures are drawn for the first {len(shown)} of the "
+                             f"{len(combos)} combinations shown above, to keep the report short; "
+                             "the table below has the model of every combination.</p>")
             sdf = sv[["gamma0", "gamma1", "loglin_status", "gof_stat", "gof_df", "gof_p",
                       "exponential_ok"]].to_dataframe().reset_index()
             parts.append("<p>Constant-hazard check: likelihood-ratio test of the clog rate in the "

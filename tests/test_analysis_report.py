@@ -123,3 +123,23 @@ def test_report_on_a_single_combination(tmp_path):
     path = write_report(ds, fits, tmp_path / "one")
     assert "fig12_probability_0.png" in {p.name for p in (tmp_path / "one").iterdir()}
     assert path.exists()
+
+
+def test_report_speaks_plain_text_and_does_not_dress_synthetic_data_as_simulation(tmp_path):
+    ds, _ = make_dataset(axes={"mu": [0.2, 0.6, 1.0]}, trials=5, seed=2)
+    ds.attrs.update(numerics_resolution=6, numerics_collision="bgk", numerics_tau=1.0,
+                    numerics_precision="f64")
+    fits = fit_dataset(ds, n_boot=20)
+    text = write_report(ds, fits, tmp_path / "r", max_combos=3).read_text(encoding="utf-8")
+    assert "``" not in text and ":func:" not in text and "*inside" not in text
+    assert "numerics_resolution" not in text and "numerics_collision" not in text
+    assert "Survival figures are drawn for the first 2 of the 3 combinations" in text
+    fig = plots.probability_figure(ds, fits, {"mu": 0})
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any(lab.startswith("synthetic trials") for lab in labels)
+    assert not any("simulations" in lab for lab in labels)
+    real = ds.copy()
+    real.attrs.update(synthetic="no", fidelity="screening")
+    fig = plots.probability_figure(real, fits, {"mu": 0})
+    assert any("simulations" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
+    plt_close()
