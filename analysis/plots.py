@@ -52,7 +52,7 @@ def provenance_tag(attrs) -> str:
     if str(attrs.get("synthetic", "no")).lower() == "yes":
         parts.append("SYNTHETIC data")
     fid = str(attrs.get("fidelity", "unknown"))
-    if fid != "paper":
+    if fid != "paper" and not (parts and fid == "synthetic"):
         parts.append(f"fidelity: {fid} (not paper)")
     if str(attrs.get("reduced_scene", "no")).lower() != "no":
         parts.append("reduced scene (not the paper's)")
@@ -203,9 +203,10 @@ def ci_band_figure(ds, fits, idx: dict | None = None, n_boot=None, seed=None):
                 continue
             flag = str(flags_of(f, v))
             if flag == "censored":
-                ax.text(0.98, P, f"{lab} beyond {PHI_PHYSICAL[0]:g}–{PHI_PHYSICAL[1]:g} "
-                        "(censored)", transform=ax.get_yaxis_transform(), ha="right",
-                        va="center", fontsize=7, color="firebrick")
+                ax.text(0.98, 0.03 if P < 0.5 else 0.09, f"{lab} beyond "
+                        f"{PHI_PHYSICAL[0]:g}–{PHI_PHYSICAL[1]:g} (censored, not drawn)",
+                        transform=ax.transAxes, ha="right", va="bottom", fontsize=7,
+                        color="firebrick")
                 continue
             val = float(f[v])
             ends = []

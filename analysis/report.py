@@ -164,7 +164,7 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
     if str(ds.attrs.get("synthetic", "no")).lower() == "yes":
         parts.append("<div class='banner'>SYNTHETIC DATA — outcomes drawn from the "
                      "synthetic-logistic statistical model, not from a simulation.</div>")
-    if str(ds.attrs.get("fidelity", "unknown")) != "paper":
+    if str(ds.attrs.get("fidelity", "unknown")) not in ("paper", "synthetic"):
         parts.append(f"<div class='fid'>Fidelity: {html.escape(str(ds.attrs.get('fidelity')))} "
                      "(not the paper's tier: d/δx 10, BGK τ 1, f64)</div>")
     if str(ds.attrs.get("reduced_scene", "no")).lower() != "no":

@@ -133,6 +133,9 @@ def test_report_speaks_plain_text_and_does_not_dress_synthetic_data_as_simulatio
     text = write_report(ds, fits, tmp_path / "r", max_combos=3).read_text(encoding="utf-8")
     assert "``" not in text and ":func:" not in text and "*inside" not in text
     assert "numerics_resolution" not in text and "numerics_collision" not in text
+    words = re.sub(r"data:image/png;base64,[^']*", "", text)
+    assert "d/δx" not in words and "BGK" not in words
+    assert not any("fidelity: synthetic" in t for t in _titles(plots.phi_vs_axis_figure(fits, "mu")))
     assert "Survival figures are drawn for the first 2 of the 3 combinations" in text
     fig = plots.probability_figure(ds, fits, {"mu": 0})
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
