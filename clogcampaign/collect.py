@@ -50,15 +50,14 @@ def fidelity_attrs(spec: CampaignSpec, budget_path: Path | None = None) -> dict:
     (``fidelity_budget``: the tier's budget entry as JSON text, or "not measured"). Numbers come
     from the budget file only; none is made up here."""
     sc = spec.scene
+    if spec.model == "synthetic-logistic":  # a statistical model: no lattice, no numerics
+        return {"fidelity_budget": "not applicable (synthetic model)"}
     out = {"numerics_resolution": int(sc.resolution), "numerics_collision": str(sc.collision),
            "numerics_tau": float(sc.tau), "numerics_precision": str(sc.precision),
            "numerics_hydrodynamic_radius": str(sc.hydrodynamic_radius)}
     if sc.hydrodynamic_radius == "calibrated" and spec.model != "synthetic-logistic":
         from .hydro_radius import radius_offset
         out["numerics_radius_offset_lu"] = radius_offset(sc.resolution, sc.collision, sc.tau)
-    if spec.model == "synthetic-logistic":
-        out["fidelity_budget"] = "not applicable (synthetic model)"
-        return out
     budget = load_budget(budget_path)
     entry = budget.get(sc.fidelity) if budget is not None else None
     if entry is None:
@@ -122,10 +121,13 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
     full_dims = names + ["trial"]
     data_vars = {
         "clogged": (full_dims, clogged, {"long_name": "channel clogged (Bernoulli outcome)", "units": "1"}),
-        "status": (full_dims, status.astype(str), {"long_name": "trial status: done, failed or pending"}),
-        "failure_reason": (full_dims, reason.astype(str), {"long_name": "diagnosis of a failed trial"}),
-        "trial_id": (full_dims, tid_arr.astype(str), {"long_name": "content hash identifying the trial"}),
-        "seed": (full_dims, seeds, {"long_name": "trial seed (numpy SeedSequence)"}),
+        "status": (full_dims, status.astype(str), {"long_name": "trial status: done, failed or pending",
+                                                   "units": ""}),
+        "failure_reason": (full_dims, reason.astype(str), {"long_name": "diagnosis of a failed trial",
+                                                           "units": ""}),
+        "trial_id": (full_dims, tid_arr.astype(str), {"long_name": "content hash identifying the trial",
+                                                      "units": ""}),
+        "seed": (full_dims, seeds, {"long_name": "trial seed (numpy SeedSequence)", "units": "1"}),
     }
     for k, (_, _, units, ln) in _SCALARS.items():
         data_vars[k] = (full_dims, scal[k], {"long_name": ln, "units": units})
@@ -150,13 +152,14 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
         data_vars[f"derived_{k}"] = (names, arr, {"long_name": f"derived parameter {k}",
                                                   "units": _derived_units(k)})
 
-    coords = {"trial": ("trial", np.arange(spec.trials), {"long_name": "trial index"})}
+    coords = {"trial": ("trial", np.arange(spec.trials), {"long_name": "trial index", "units": "1"})}
     for g, name in zip(groups, names):
         if len(g) == 1:
             coords[name] = (name, np.asarray(values[name], dtype=float),
                             {"long_name": g[0], "units": AXIS_RANGES[g[0]][4]})
         else:
-            coords[name] = (name, np.arange(len(values[g[0]])), {"long_name": "zip index of " + ", ".join(g)})
+            coords[name] = (name, np.arange(len(values[g[0]])), {"long_name": "zip index of " + ", ".join(g),
+                                                                  "units": "1"})
             for axis in g:
                 coords[axis] = (name, np.asarray(values[axis], dtype=float),
                                 {"long_name": axis, "units": AXIS_RANGES[axis][4]})
