@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections import Counter
 
 from .expand import trials as expand_trials
-from .spec import CampaignSpec, grid_values
+from .spec import AXIS_RANGES, CampaignSpec, grid_values
 from .store import CorruptRecord, Store
 
 
@@ -57,7 +57,8 @@ def status_table(spec: CampaignSpec, store: Store) -> str:
     if total["done"] + total["failed"] == 0:
         lines[0] += " (no trial has finished yet: nothing to collect or analyse)"
     for axis in spec.grid:
-        lines.append(f"  {axis}:")
+        unit = AXIS_RANGES[axis][4]
+        lines.append(f"  {axis} ({'dimensionless' if unit == '1' else unit}):")
         for value in grid_values(spec)[axis]:
             c = counts[axis][value]
             lines.append(f"    {value:<10g} " + "  ".join(f"{s} {c[s]:>4d}" for s in states_shown))

@@ -125,6 +125,7 @@ def test_collect_and_status_on_an_empty_store(tmp_path):
     r = run_clog("status", str(store), cwd=tmp_path)
     assert r.returncode == 0 and "0 done, 0 failed, 0 running, 32 pending of 32" in r.stdout
     assert "no trial has finished yet" in r.stdout and not r.stderr.strip()
+    assert "  w_d (dimensionless):" in r.stdout and "  phi (dimensionless):" in r.stdout
     r = run_clog("status", str(tmp_path / "nowhere"), cwd=tmp_path)
     assert _one_line_error(r) and "not a campaign store" in r.stderr
 
