@@ -34,6 +34,7 @@ body{font-family:sans-serif;max-width:1100px;margin:1em auto;padding:0 1em;color
 table{border-collapse:collapse;font-size:.8em;margin:.5em 0;display:block;max-width:100%;overflow-x:auto}
 td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}
 figure{margin:1em 0} figcaption{font-size:.85em;color:#444}
+.note{background:#fff3cd;padding:.4em 1em}
 img{max-width:100%} pre{background:#f4f4f4;padding:.5em;font-size:.8em;overflow-x:auto}
 """
 
@@ -116,7 +117,7 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
 
     ``axes``: axes for the φ̄5/φ̄95-against-axis figures (default: every axis with > 1 value);
     ``regime_axes``: the two axes of the regime map (default: the first two axes, if any);
-    ``fits_note``: a sentence on where the fits come from (shown under the banners).
+    ``fits_note``: sentences on where the data and fits come from (shown under the banners).
 
     Raises :class:`analysis.state.NoFinishedTrial` (before writing anything) when no trial of
     ``ds`` is done. A dataset with pending trials gets a "N of M trials pending" banner; fits that

@@ -181,3 +181,19 @@ def test_truncated_and_tampered_records_are_reported_not_pending(tmp_path):
     assert "2 record(s) found corrupt earlier and moved aside" in r.stdout
     write_report(ds, fit_dataset(ds, n_boot=0), tmp_path / "rep", survival=False, max_combos=1)
     assert "DAMAGED RECORDS" in (tmp_path / "rep" / "index.html").read_text()
+
+
+def test_analyze_warns_when_the_store_has_records_the_dataset_lacks(tmp_path):
+    from clogcampaign.runner import run_campaign
+    camp = write_campaign(tmp_path, name="syn", trials=2)
+    store = tmp_path / "runs" / "syn"
+    run_clog("run", str(camp), "--no-progress", "--max-trials", "6", cwd=tmp_path, check=True)
+    r = run_clog("analyze", str(store), "--n-boot", "0", cwd=tmp_path, check=True)
+    assert "older than the store" not in r.stderr
+    spec, text = load_campaign(camp)
+    run_campaign(spec, text, Store(store), progress=False, max_trials=4)   # no collect after it
+    r = run_clog("analyze", str(store), "--n-boot", "0", cwd=tmp_path, check=True)
+    assert "is older than the store: 4 finished trial record(s) are not in it" in r.stderr
+    assert "clog collect" in r.stderr
+    r = run_clog("report", str(store), cwd=tmp_path, check=True, timeout=300)
+    assert "4 finished trial record(s) are not in it" in (store / "report" / "index.html").read_text()

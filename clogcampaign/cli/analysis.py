@@ -10,14 +10,30 @@ from .common import main, open_dataset, user_errors
 
 
 def finished_dataset(dir_):
-    """The store's dataset, refused in one line when no trial of it has finished."""
+    """The store's dataset, refused in one line when no trial of it has finished; warns when the
+    store holds trial records that dataset.nc does not include yet."""
     from analysis.state import NoFinishedTrial, require_done
     ds = open_dataset(dir_)
     try:
-        require_done(ds, f"{Path(dir_) / 'dataset.nc'}")
+        counts = require_done(ds, f"{Path(dir_) / 'dataset.nc'}")
     except NoFinishedTrial as exc:
         raise CampaignError("DIR", f"{exc}; run `clog run` first") from None
-    return ds
+    newer = records_not_collected(dir_, ds, counts)
+    note = (f"{Path(dir_) / 'dataset.nc'} is older than the store: {newer} finished trial "
+            f"record(s) are not in it; run `clog collect {dir_}` to include them") if newer else ""
+    if note:
+        click.echo(f"warning: {note}", err=True)
+    return ds, note
+
+
+def records_not_collected(dir_, ds, counts) -> int:
+    """How many more finished-trial records the store's trials/ holds than dataset.nc counts."""
+    trials = Path(dir_) / "trials"
+    if not trials.is_dir() or "trial_id" not in ds:
+        return 0
+    ids = set(ds["trial_id"].values.astype(str).ravel())
+    present = sum(1 for p in trials.glob("*.json") if p.stem in ids)
+    return max(0, present - counts["done"] - counts["failed"])
 
 
 @main.command()
@@ -33,7 +49,7 @@ def analyze(dir, n_boot, seed):
     from analysis.fit import fit_dataset, fits_to_frame
     from analysis.state import pending_text, trial_counts
     from ..collect import write_dataset
-    ds = finished_dataset(dir)
+    ds, _ = finished_dataset(dir)
     fits = fit_dataset(ds, n_boot=n_boot, seed=seed)
     write_dataset(fits, Path(dir) / "fits.nc")
     fits_to_frame(fits).to_csv(Path(dir) / "fits.csv", index=False)
@@ -58,7 +74,7 @@ def report(dir, n_boot):
     from analysis.fit import fit_dataset
     from analysis.report import write_report
     from analysis.state import fits_current
-    ds = finished_dataset(dir)
+    ds, data_note = finished_dataset(dir)
     fits_path = Path(dir) / "fits.nc"
     fits, note = None, ""
     if fits_path.is_file():
@@ -74,5 +90,6 @@ def report(dir, n_boot):
                            seed=seed if note else 0)
     if note:
         click.echo(f"note: {note}", err=True)
-    html = write_report(ds, fits, Path(dir) / "report", fits_note=note)
+    html = write_report(ds, fits, Path(dir) / "report",
+                        fits_note=" ".join(f"{n}." for n in (data_note, note) if n))
     click.echo(f"report: {html}")
