@@ -326,7 +326,7 @@ def page(records, budgets, png_name: str, meta: dict) -> str:
                      + (f"; {sp:.2f}× faster than the paper tier" if sp and name != "paper" else "")
                      + (". " + "; ".join(why) if why else "") + ".")
         L += ["", "Whether the cheaper tiers change the clogging probability P beyond its sampling "
-              "error is the separate clogging-level check of issue 7, not this page."]
+              "error is the separate clogging-level check (docs/tier-check.md), not this page."]
     L += ["", "Configurations within the verification tolerance, per case:", ""]
     for c in cases:
         measured = [k for k, v in cfg.items() if v["errors"].get(c) is not None]

@@ -138,7 +138,7 @@ def probability_figure(ds, fits, idx: dict | None = None):
         b0, b1 = float(f.beta0), float(f.beta1)
         if np.isfinite(b0) and np.isfinite(b1):
             ax.plot(grid, _curve(b0, b1, grid), "-", color=DARK,
-                    label=f"fit (4.1), {str(f.method.values)}")
+                    label=f"log-odds fit (4.1), {str(f.method.values)}")
             for v, lab in (("phi5", "φ̄₅"), ("phi95", "φ̄₉₅")):
                 if v not in f or not np.isfinite(float(f[v])):
                     continue
@@ -194,7 +194,7 @@ def ci_band_figure(ds, fits, idx: dict | None = None, n_boot=None, seed=None):
                          alpha=0.7, label="95 % CI of φ̄ at P")
         curve = (logit(Pg) - b0) / b1
         inside = (curve >= win[0]) & (curve <= win[1])
-        ax.plot(curve[inside], Pg[inside], "-", color=DARK, label="fit (4.1)")
+        ax.plot(curve[inside], Pg[inside], "-", color=DARK, label="log-odds fit (4.1)")
         tmin, tmax = float(x.min()), float(x.max())
         ax.axvspan(win[0], tmin, color="0.85", lw=0, label="not tested: extrapolation")
         ax.axvspan(tmax, win[1], color="0.85", lw=0)

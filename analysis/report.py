@@ -218,12 +218,12 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
         if len(mf.names) + len(mf.dropped) > 2:
             gone = (f" Dropped, not identifiable from the finished trials: "
                     f"{html.escape(mf.describe_dropped())}." if mf.dropped else "")
-            multi_html = ("<h2>Multi-parameter fit of (4.1)</h2><p>ln(P/(1−P)) = β0 + Σ β_i X_i "
+            multi_html = ("<h2>Multi-parameter log-odds fit (4.1)</h2><p>ln(P/(1−P)) = β0 + Σ β_i X_i "
                           f"over {', '.join(mf.names[1:]) or 'no covariate'}; {mf.n_trials} "
                           f"finished trials; separation: {'yes' if mf.separated else 'no'}; "
                           f"method: {mf.method}.{gone}</p>" + _fmt_table(mf.table))
     except Exception as exc:
-        multi_html = (f"<h2>Multi-parameter fit of (4.1)</h2><p>not fitted: "
+        multi_html = (f"<h2>Multi-parameter log-odds fit (4.1)</h2><p>not fitted: "
                       f"{html.escape(type(exc).__name__)}: {html.escape(str(exc))}</p>")
     parts.append(multi_html)
     if survival:

@@ -49,7 +49,7 @@ def test_report_makes_every_figure_png_pdf_and_inline_html(campaign, tmp_path):
     assert "SYNTHETIC DATA" in text
     assert "Derived parameters" in text and "derived_tau" in text
     assert "no_clog" in text and "all_clogged" in text and "firth" in text
-    assert "Multi-parameter fit of (4.1)" in text and "Constant-hazard check" in text
+    assert "Multi-parameter log-odds fit (4.1)" in text and "Constant-hazard check" in text
 
 
 def test_every_figure_title_says_synthetic_and_reduced_fidelity(campaign):

@@ -114,3 +114,15 @@ def test_plan_power_flags_unbounded_and_impossible_truths(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     assert "true φ̄95 0.397 lies beyond the physical φ̄ range 0–0.36" in r.stdout
     assert "UNBOUNDED" in r.stdout and "e+" not in r.stdout
+
+
+def test_analysis_help_speaks_to_users(tmp_path):
+    import click
+    from clogcampaign.cli import main
+    for cmd in ("analyze", "report", "plan"):
+        command = main.commands[cmd]
+        missing = [p.name for p in command.params if isinstance(p, click.Option) and not p.help]
+        assert missing == [], (cmd, missing)
+        r = run_clog(cmd, "--help", cwd=tmp_path, check=True)
+        assert "issue" not in r.stdout.lower(), cmd
+        assert "(4.1)" not in r.stdout or "log-odds" in r.stdout, cmd

@@ -121,6 +121,7 @@ def test_page_is_generated_with_counts_and_short_cells(tmp_path):
     text = doc.read_text()
     assert text.startswith("# Clogging-level check of the fidelity tiers")
     assert "Budget: test." in text and "Do not edit by hand" in text
+    assert "issue" not in text.lower()        # the page speaks to readers, not to the tracker
     assert "| 0.2 | paper | d/δx 10, BGK τ 1.0, f64 | – | 8 / 20 |" in text
     assert "| 0.3 | screening | d/δx 6, BGK τ 1.0, f64 | – | 12 / 14 | 0 | 6 |" in text
     assert "| 0.180 | – | 10.0 |" in text                     # no D_clog variable: "–"
