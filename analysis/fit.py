@@ -35,9 +35,10 @@ How each combination is labelled (variables ``separation``, ``method``, ``censor
 CI method (``ci``): the Appendix's resampling (trials drawn with replacement, same size, refit)
 with either the plain percentile interval (``ci="percentile"``, the paper's) or, by default, the
 bias-corrected and accelerated percentile interval (``ci="bca"``, Efron 1987) on the same
-resamples. Measured on synthetic truth (10 φ̄ × 10 trials, 1000 resamples, 400 campaigns) the
-plain percentile 95 % interval covered the true φ̄5 in 88.5 % and φ̄95 in 90.5 % of campaigns;
-BCa in 93.0 % and 92.5 %, hence the default.
+resamples. Measured on synthetic truth (10 φ̄ × 10 trials, 1000 resamples): in 200 campaigns
+(the coverage test, tests/test_analysis_fit.py) the plain percentile 95 % interval covered the
+true φ̄5 in 87.5 % of campaigns, BCa in 92.5 %; in another 400 campaigns the percentile interval
+covered φ̄5 in 88.5 % and φ̄95 in 90.5 %, BCa in 93.0 % and 92.5 % — hence the default.
 
 Bootstrap CI ends may be ±∞ when more than 2.5 % of resamples have no clog / only clogs — an
 honest "unbounded" rather than a made-up number.

@@ -146,3 +146,15 @@ def test_report_speaks_plain_text_and_does_not_dress_synthetic_data_as_simulatio
     fig = plots.probability_figure(real, fits, {"mu": 0})
     assert any("simulations" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
     plt_close()
+
+
+def test_report_and_readme_give_the_same_bca_coverage(campaign):
+    from pathlib import Path
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    m = re.search(r"true φ̄5 in only ([\d.]+) % of (\d+) synthetic campaigns[^(]*\(BCa: ([\d.]+) %\)",
+                  " ".join(readme.split()))
+    assert m, "README's BCa coverage sentence"
+    _, fits = campaign
+    doc = " ".join(str(fits.attrs["flags_doc"]).split())
+    pct, n, bca = m.groups()
+    assert f"in {n} campaigns" in doc and f"true φ̄5 in {pct} % of campaigns, BCa in {bca} %" in doc
