@@ -44,6 +44,37 @@ def plan_table(spec: CampaignSpec) -> tuple[dict, list[dict]]:
     return info, rows
 
 
+def column_header(name: str) -> str:
+    """A plan column with its units: ``v_mean_si (m s-1)``, ``G_si (Pa m-1)``; grid axes by theirs."""
+    from .collect import _derived_units
+    from .spec import AXIS_RANGES
+    if name in AXIS_RANGES:
+        unit = AXIS_RANGES[name][4]
+    elif name == "est_trial_s":
+        unit = "s"
+    elif name in ("P_true", "lbm_steps_estimate", "n_sub") or name.endswith("_lu"):
+        unit = "1"
+    else:
+        unit = _derived_units(name)
+    return name if unit == "1" else f"{name} ({unit})"
+
+
+def n_sub_lines(spec: CampaignSpec, rows: list[dict]) -> list[str]:
+    """One line per distinct reason n_sub was chosen, naming a grid point it holds at."""
+    groups: dict = {}
+    for row in rows:
+        if "n_sub_reason" in row:
+            groups.setdefault(row["n_sub_reason"], []).append(row)
+    out = []
+    for reason, members in groups.items():
+        first = ", ".join(f"{a}={members[0][a]:g}" for a in spec.grid)
+        where = ("at every grid point" if len(members) == len(rows)
+                 else f"at {first}" + (f" and {len(members) - 1} more grid point(s)"
+                                       if len(members) > 1 else ""))
+        out.append(f"n_sub {members[0].get('n_sub', '?')} {where}: {reason}")
+    return out
+
+
 def fidelity_info(spec: CampaignSpec) -> dict:
     """The tier, its numerics, its measured budget (or "not measured") and whether the scene is
     the paper's or reduced, as ``clog plan`` prints them."""

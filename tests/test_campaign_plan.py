@@ -85,3 +85,18 @@ def test_ctrl_c_stops_cleanly_and_resume_finishes(tmp_path):
     assert not list((tmp_path / "runs" / "syn" / "claims").glob("*.claim"))
     r = run_clog("run", str(camp), "--no-progress", cwd=tmp_path, check=True)
     assert "48 done" in r.stdout
+
+
+def test_plan_names_a_grid_point_per_n_sub_reason_and_units_in_headers(tmp_path):
+    from clogcampaign.plan import n_sub_lines
+    spec = parse_campaign(LBM.format(extra="St: 0.1\n  Ad_w: [0.0, 4.5, 70.0]"))
+    _, rows = plan_table(spec)
+    lines = n_sub_lines(spec, rows)
+    assert len(lines) == len({r["n_sub_reason"] for r in rows}) >= 2
+    for line in lines:
+        assert "Ad_w=" in line and "phi=0.1" in line, line
+    camp = tmp_path / "p.yaml"
+    camp.write_text(LBM.format(extra="St: 0.1\n  Ad_w: [0.0, 4.5, 70.0]"))
+    r = run_clog("plan", str(camp), cwd=tmp_path, check=True)
+    assert "v_mean_si (m s-1)" in r.stdout and "G_si (Pa m-1)" in r.stdout and "dt_si (s)" in r.stdout
+    assert all("Ad_w=" in ln for ln in r.stdout.split("n_sub chosen by:")[1].strip().splitlines())

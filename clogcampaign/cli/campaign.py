@@ -31,7 +31,7 @@ PLAN_COLUMNS = ("w_d_effective", "a_d_effective", "v_mean_si", "St", "G_si", "Ad
 @user_errors
 def plan(file, power, phi50, width, n_rep, json_path):
     """Show grid points, trials and derived parameters of a campaign (writes nothing but --json)."""
-    from ..plan import plan_table, power_json, power_summary, power_table
+    from ..plan import column_header, n_sub_lines, plan_table, power_json, power_summary, power_table
     spec, text = load_campaign_file(file)
     if power:
         results = power_table(spec, phi50, width, n_rep=n_rep)
@@ -48,11 +48,11 @@ def plan(file, power, phi50, width, n_rep, json_path):
     shown = [c for c in df.columns if c in spec.grid or c in PLAN_COLUMNS]
     with pd.option_context("display.max_rows", 500, "display.width", 250,
                            "display.float_format", "{:.4g}".format):
-        click.echo(df[shown].to_string(index=False))
+        click.echo(df[shown].rename(columns=column_header).to_string(index=False))
     if "n_sub_reason" in df:
         click.echo("n_sub chosen by:")
-        for reason in dict.fromkeys(df["n_sub_reason"]):
-            click.echo(f"  {reason}")
+        for line in n_sub_lines(spec, rows):
+            click.echo(f"  {line}")
     if json_path:
         Path(json_path).write_text(json.dumps({"info": info, "points": rows}, indent=1, default=float))
 
