@@ -84,8 +84,9 @@ def require_done(ds: xr.Dataset, where: str = "the dataset") -> dict:
     c = trial_counts(ds)
     if c["done"] == 0:
         parts = [f"{c[k]} {k}" for k in ("failed", "pending") if c[k]]
-        raise NoFinishedTrial(f"{where} has no finished trial ({', '.join(parts) or 'no trials'} "
-                              f"of {c['total']}); nothing to analyse yet")
+        raise NoFinishedTrial(f"{where} has no successfully finished trial "
+                              f"({', '.join(parts) or 'no trials'} of {c['total']}); "
+                              "nothing to analyse yet")
     return c
 
 

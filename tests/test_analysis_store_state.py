@@ -85,7 +85,7 @@ def test_report_of_stale_fits_says_so(tmp_path):
 
 def test_report_of_a_dataset_without_a_done_trial_writes_nothing(tmp_path):
     ds, _ = make_dataset(trials=3, pending_prob=1.0, seed=1)
-    with pytest.raises(NoFinishedTrial, match="no finished trial"):
+    with pytest.raises(NoFinishedTrial, match="no successfully finished trial"):
         write_report(ds, fit_dataset(ds, n_boot=0), tmp_path / "r")
     assert not (tmp_path / "r").exists()
     failed, _ = make_dataset(trials=3, fail_prob=1.0, seed=1)
@@ -111,7 +111,7 @@ def test_empty_store_one_line_errors_and_nothing_written(tmp_path):
     for cmd in (["analyze", str(store), "--n-boot", "10"], ["report", str(store)]):
         r = run_clog(*cmd, cwd=tmp_path)
         assert _one_line_error(r), (cmd, r.returncode, r.stderr[-2000:])
-        assert "no finished trial" in r.stderr and "32 pending" in r.stderr
+        assert "no successfully finished trial" in r.stderr and "32 pending" in r.stderr
         assert sorted(p.name for p in store.iterdir()) == before, cmd
     assert not (store / "report").exists() and not (store / "fits.nc").exists()
 
