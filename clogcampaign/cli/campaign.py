@@ -116,6 +116,10 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
         click.echo(f"interrupted: {summary.done + summary.failed}/{summary.total} trials finished; "
                    "run the same command again to resume", err=True)
         sys.exit(130)
+    if summary.done + summary.failed == 0:   # every trial claimed by other runners, none finished
+        click.echo(f"{spec.name}: no trial has finished yet ({summary.skipped_claimed} claimed by "
+                   "another runner); no dataset written — `clog collect` once they finish")
+        return
     collect(spec, text, st)
     click.echo(f"{spec.name}: ran {summary.ran}; {summary.done} done, {summary.failed} failed of {summary.total}"
                + (f" ({summary.skipped_claimed} claimed by another runner)" if summary.skipped_claimed else "")
