@@ -192,6 +192,30 @@ class RangeNum(_Strict):
 AxisValue = Union[float, list[float], RangeStep, RangeNum]
 
 
+def range_problem(v: dict) -> str:
+    """What is wrong with a grid range mapping ({start, stop, step} or {start, stop, num}), in
+    one phrase; "" when nothing is (the value checks of RangeStep/RangeNum still apply)."""
+    allowed = ("start", "stop", "step", "num")
+    unknown = [k for k in v if k not in allowed]
+    if unknown:
+        return f"unknown range key {unknown[0]!r}; allowed: {', '.join(allowed)}"
+    if "start" not in v or "stop" not in v:
+        return "a range needs start and stop, and step or num"
+    if ("step" in v) == ("num" in v):
+        return ("give step or num, not both" if "step" in v
+                else "a range needs step or num besides start and stop")
+    for k, x in v.items():
+        if isinstance(x, (bool, str)) or not isinstance(x, (int, float)):
+            return f"range {k} must be a number, got {x!r}"
+    if v["start"] > v["stop"]:
+        return f"range start {v['start']:g} is above stop {v['stop']:g}"
+    if "step" in v and v["step"] <= 0:
+        return f"range step must be > 0, got {v['step']:g}"
+    if "num" in v and (not float(v["num"]).is_integer() or not 1 <= v["num"] <= 10_000):
+        return f"range num must be an integer 1–10000, got {v['num']:g}"
+    return ""
+
+
 class FunctionOf(_Strict):
     """A synthetic parameter given as a table over another axis (linear interpolation)."""
 
@@ -367,7 +391,7 @@ def _pydantic_error(exc: ValidationError, lines, source) -> CampaignError:
             msg += f"; allowed: {', '.join(allowed)}"
     elif err["type"] == "missing":
         msg = "required key is missing"
-    msg = msg.replace("Input should be", "must be")
+    msg = msg.replace("Input should be", "must be").removeprefix("Value error, ")
     if "grid" in clean[:1] and len(clean) >= 2 and err["type"] not in ("extra_forbidden",):
         msg = ("must be a number, a list of numbers, {start, stop, step} or {start, stop, num}"
                + (f" ({err['msg']})" if "step" in err["msg"] or "values" in err["msg"] else ""))
@@ -406,10 +430,15 @@ def parse_campaign(text: str, source: str | None = None) -> CampaignSpec:
     if not isinstance(data, dict):
         raise CampaignError("", "the campaign must be a YAML mapping", 1, source)
     for key in ("seed", "trials"):
-        if isinstance(data.get(key), bool):
+        if key in data and (isinstance(data[key], (bool, str)) or data[key] is None):
             raise CampaignError(key, "must be an integer", _line(lines, (key,)), source)
     if isinstance(data.get("grid"), dict):
         for axis, v in data["grid"].items():
+            if isinstance(v, dict):
+                why = range_problem(v)
+                if why:
+                    raise CampaignError(format_path(("grid", axis)), why, _line(lines, ("grid", axis)),
+                                        source)
             if isinstance(v, bool) or (isinstance(v, list) and any(isinstance(x, (bool, str)) for x in v)) \
                     or isinstance(v, str):
                 raise CampaignError(format_path(("grid", axis)),

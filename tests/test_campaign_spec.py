@@ -56,6 +56,7 @@ MALFORMED = [
     ("seed-string", case(base=BASE.replace("seed: 1", "seed: x")), "seed"),
     ("trials-zero", case(base=BASE.replace("trials: 2", "trials: 0")), "trials"),
     ("trials-bool", case(base=BASE.replace("trials: 2", "trials: true")), "trials"),
+    ("trials-string", case(base=BASE.replace("trials: 2", 'trials: "4"')), "trials: must be an integer"),
     ("model-unknown", case(base=BASE.replace("model: synthetic-logistic", "model: cfd")), "model"),
     ("zip-unequal", case(grid=GRID + "  w_d: [1.8, 2.4]\n  St: [0.1, 0.2, 0.3]\nzip: [[w_d, St]]\n"), "zip[0]"),
     ("zip-unknown-axis", case(grid=GRID + "  w_d: [1.8, 2.4]\nzip: [[w_d, St]]\n"), "zip[0]"),
@@ -64,11 +65,25 @@ MALFORMED = [
                        "zip: [[w_d, St], [St, mu]]\n"), "zip[1]"),
     ("St-and-G", case(grid=GRID + "  St: 0.1\n  G: 1000\n"), "grid.G"),
     ("Ad_w-and-A132", case(grid=GRID + "  Ad_w: 4\n  A132: 2e-21\n"), "grid.A132"),
-    ("range-direction", case(grid="grid:\n  phi: {start: 0.1, stop: 0.01, step: 0.01}\n"), "grid.phi"),
-    ("range-incomplete", case(grid="grid:\n  phi: {start: 0.1, stop: 0.2}\n"), "grid.phi"),
-    ("range-extra-key", case(grid="grid:\n  phi: {start: 0.1, stop: 0.2, num: 3, step: 1}\n"), "grid.phi"),
+    ("range-direction", case(grid="grid:\n  phi: {start: 0.1, stop: 0.01, step: 0.01}\n"),
+     "grid.phi: range start 0.1 is above stop 0.01"),
+    ("range-incomplete", case(grid="grid:\n  phi: {start: 0.1, stop: 0.2}\n"),
+     "grid.phi: a range needs step or num"),
+    ("range-extra-key", case(grid="grid:\n  phi: {start: 0.1, stop: 0.2, num: 3, step: 1}\n"),
+     "grid.phi: give step or num, not both"),
+    ("range-step-zero", case(grid="grid:\n  phi: {start: 0.1, stop: 0.2, step: 0}\n"),
+     "grid.phi: range step must be > 0, got 0"),
+    ("range-step-negative", case(grid="grid:\n  phi: {start: 0.1, stop: 0.2, step: -0.05}\n"),
+     "grid.phi: range step must be > 0, got -0.05"),
+    ("range-num-above", case(grid="grid:\n  phi: {start: 0.3, stop: 0.2, num: 3}\n"),
+     "grid.phi: range start 0.3 is above stop 0.2"),
+    ("range-num-fraction", case(grid="grid:\n  phi: {start: 0.1, stop: 0.2, num: 2.5}\n"),
+     "grid.phi: range num must be an integer"),
+    ("range-unknown-key", case(grid="grid:\n  phi: {start: 0.1, stop: 0.2, stp: 0.05}\n"),
+     "grid.phi: unknown range key 'stp'"),
+    ("range-no-start", case(grid="grid:\n  phi: {stop: 0.2, num: 3}\n"), "grid.phi: a range needs start and stop"),
     ("synthetic-missing", case(base=BASE.replace("synthetic: {phi50: 0.1, width: 0.02}\n", "")), "synthetic"),
-    ("synthetic-width", case(base=BASE.replace("width: 0.02", "width: 0")), "synthetic.width"),
+    ("synthetic-width", case(base=BASE.replace("width: 0.02", "width: 0")), "synthetic.width: width must be > 0"),
     ("synthetic-with-lbm", case(base=BASE.replace("model: synthetic-logistic", "model: lbm-dem")), "synthetic"),
     ("yaml-syntax", case(grid="grid: [\n"), "invalid YAML"),
     ("not-a-mapping", "- 1\n- 2\n", "mapping"),
@@ -88,6 +103,7 @@ def test_malformed_campaign_one_line_exit_2_nothing_written(tmp_path, monkeypatc
     err = result.stderr.strip()
     assert len(err.splitlines()) == 1, err
     assert err.startswith("error: ") and needle in err, err
+    assert "Value error" not in err, err       # pydantic's wording never reaches the user
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml"], "something was written"
 
 
