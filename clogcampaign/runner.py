@@ -80,6 +80,7 @@ def _worker_init(threads: int) -> None:
         os.environ["NUMBA_NUM_THREADS"] = str(threads)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the driver handles Ctrl-C
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # blocked at spawn (submit)
     try:
         import numba
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
@@ -111,7 +112,16 @@ class _LocalExecutor:
                                            initargs=(threads_per_worker(workers),))
 
     def submit(self, *args):
-        return self.pool.submit(claim_and_execute, *args)
+        """Submit a trial. The pool spawns its workers inside submit; SIGINT is blocked meanwhile,
+        so a Ctrl-C from the terminal (sent to the whole process group) cannot hit a worker
+        still starting up, before its initializer ignores SIGINT (that printed a "Fatal Python
+        error: init_import_site" traceback per worker). A blocked Ctrl-C reaches the driver
+        right after."""
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            return self.pool.submit(claim_and_execute, *args)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
     def keep_alive(self):
         pass
@@ -204,6 +214,29 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
     queue = list(pending)
     depth = max(1, workers, getattr(ex, "capacity", 0)) * 2
     refreshed = time.monotonic()
+
+    def _take(fut, t):
+        """Record one finished future's trial (or note it lost / taken by another runner)."""
+        try:
+            rec = fut.result()
+        except Exception as exc:  # worker died (e.g. killed): the trial stays pending
+            store.release(t.trial_id, owner)
+            bar.write(f"trial {t.trial_id[:12]} lost ({type(exc).__name__}: {exc}); rerun to resume")
+            return
+        if "skipped" in rec:      # another runner's worker started it first
+            summary.skipped_claimed += 1
+            return
+        store.write_record(t.trial_id, rec)
+        summary.ran += 1
+        store.release(t.trial_id, owner)
+        (store.checkpoints_dir / f"{t.trial_id}.ckpt").unlink(missing_ok=True)
+        if rec.get("status") == "failed":
+            summary.failed += 1
+        else:
+            summary.done += 1
+        bar.update(1)
+        bar.set_postfix(failed=summary.failed, running=len(store.running()))
+
     try:
         while queue or in_flight:
             while queue and len(in_flight) < depth:
@@ -221,29 +254,13 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
                 store.refresh_claims(owner)
                 refreshed = time.monotonic()
             for fut in ex.wait_any(set(in_flight)):
-                t = in_flight.pop(fut)
-                try:
-                    rec = fut.result()
-                except Exception as exc:  # worker died (e.g. killed): the trial stays pending
-                    store.release(t.trial_id, owner)
-                    bar.write(f"trial {t.trial_id[:12]} lost ({type(exc).__name__}: {exc}); "
-                              "rerun to resume")
-                    continue
-                if "skipped" in rec:      # another runner's worker started it first
-                    summary.skipped_claimed += 1
-                    continue
-                store.write_record(t.trial_id, rec)
-                summary.ran += 1
-                store.release(t.trial_id, owner)
-                (store.checkpoints_dir / f"{t.trial_id}.ckpt").unlink(missing_ok=True)
-                if rec.get("status") == "failed":
-                    summary.failed += 1
-                else:
-                    summary.done += 1
-                bar.update(1)
-                bar.set_postfix(failed=summary.failed, running=len(store.running()))
+                _take(fut, in_flight.pop(fut))
     except KeyboardInterrupt:
         summary.interrupted = True
+        # trials that finished before the interrupt are recorded, not rerun: the "interrupted"
+        # count then equals what clog status shows
+        for fut in [f for f in in_flight if f.done() and not f.cancelled()]:
+            _take(fut, in_flight.pop(fut))
         ex.shutdown(kill=True)
         store.release_all(owner)
         bar.close()

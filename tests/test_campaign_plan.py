@@ -100,3 +100,28 @@ def test_plan_names_a_grid_point_per_n_sub_reason_and_units_in_headers(tmp_path)
     r = run_clog("plan", str(camp), cwd=tmp_path, check=True)
     assert "v_mean_si (m s-1)" in r.stdout and "G_si (Pa m-1)" in r.stdout and "dt_si (s)" in r.stdout
     assert all("Ad_w=" in ln for ln in r.stdout.split("n_sub chosen by:")[1].strip().splitlines())
+
+
+def test_ctrl_c_to_the_process_group_during_worker_start_up_is_clean(tmp_path):
+    """A terminal's Ctrl-C goes to the whole process group, workers included. Sent while the
+    workers are still starting, it gives no worker traceback, exit 130, and the count the
+    'interrupted' line gives is what the store holds (what clog status shows)."""
+    import os
+    import re
+    camp = write_campaign(tmp_path, trials=3, cost=0.2)
+    p = subprocess.Popen(clog_cmd("run", str(camp), "--workers", "2", "--no-progress"), cwd=tmp_path,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    store = tmp_path / "runs" / "syn"
+    deadline = time.time() + 300
+    while time.time() < deadline and not (store / "claims").exists():
+        time.sleep(0.01)
+    time.sleep(0.3)                      # the pool is spawning its workers now
+    os.killpg(p.pid, signal.SIGINT)
+    out, err = p.communicate(timeout=300)
+    assert p.returncode == 130, (out, err)
+    assert "Traceback" not in err and "Fatal Python error" not in err, err
+    m = re.search(r"interrupted: (\d+)/48 trials finished", err)
+    assert m, err
+    assert int(m.group(1)) == len(list((store / "trials").glob("*.json")))
+    assert not list((store / "claims").glob("*.claim"))
