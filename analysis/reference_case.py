@@ -25,7 +25,7 @@ import xarray as xr
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from .tiers import Cell, cells_of, compare, lattice_geometry
+from .tiers import Cell, cells_of, compare, lattice_geometry, write_page
 
 SCENE_NOTE = ("Full paper scene (h/d 15, l/d 20, five ridge pairs, D̄ 200, d 5 µm, ρp/ρf 3.5, water) "
               "unless a row says otherwise.")
@@ -280,10 +280,7 @@ def main(argv=None) -> int:
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    if a.doc:
-        Path(a.doc).write_text(text, encoding="utf-8")
-    else:
-        print(text)
+    write_page(text, a.doc)
     return 0
 
 

@@ -308,12 +308,16 @@ def main(argv=None) -> int:
     except (FileNotFoundError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    text = render(cells, comparisons(cells), [str(p) for p in a.paths], a.note)
-    if a.doc:
-        Path(a.doc).write_text(text, encoding="utf-8")
+    write_page(render(cells, comparisons(cells), [str(p) for p in a.paths], a.note), a.doc)
+    return 0
+
+
+def write_page(text: str, doc: str | None) -> None:
+    """A generated page to the file ``doc`` (UTF-8), or to stdout when none is given."""
+    if doc:
+        Path(doc).write_text(text, encoding="utf-8")
     else:
         print(text)
-    return 0
 
 
 if __name__ == "__main__":
