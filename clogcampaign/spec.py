@@ -15,6 +15,11 @@ from typing import Any, Literal, Union
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
+from solver.dem.materials import Material as _Material
+from solver.dlvo import DLVOConstants as _DLVOConstants
+from solver.errors import ParameterError as _ParameterError
+from solver.trial.run import Scene as _Scene
+
 from .errors import CampaignError
 from .yamlload import format_path, load_yaml
 
@@ -23,8 +28,9 @@ GROUP_AXES = ("w_d", "St", "Ad_w", "Ad_p", "mu", "phi")
 KNOB_AXES = ("G", "A132", "A131", "d")
 AXES = GROUP_AXES + KNOB_AXES
 
-#: Values an axis takes when the grid does not name it (the paper's reference scene, §3–4).
-AXIS_DEFAULTS = {"w_d": 1.8, "St": 0.1, "Ad_w": 0.0, "Ad_p": 0.0, "mu": 1.0}
+#: Values an axis takes when the grid does not name it: the solver's paper scene
+#: (``solver.Scene``, §3–4), the one source of every default here.
+AXIS_DEFAULTS = {k: getattr(_Scene, k) for k in ("w_d", "St", "Ad_w", "Ad_p", "mu")}
 
 #: Allowed ranges: (low, high, low_inclusive, high_inclusive) and units.
 AXIS_RANGES = {
@@ -72,51 +78,76 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=False, frozen=True)
 
 
+def _solver_check(build, values: dict) -> None:
+    """Run the solver's own check of a block (``build(**values)``): a ParameterError becomes a
+    validation error naming its field, so the campaign and the solver refuse the same values."""
+    try:
+        build(**values)
+    except _ParameterError as exc:
+        raise PydanticCustomError("solver_check", "{message}",
+                                  {"field": exc.field, "message": exc.message}) from None
+
+
 class RidgeSpec(_Strict):
     """Ridge geometry of the test cell (§3.1, figure 6); lengths in particle diameters."""
 
-    height_d: float = Field(0.1, gt=0.0, lt=0.5, description="ridge height a/d")
-    count: int = Field(5, ge=0, le=100, description="ridges per wall over the length l")
-    length_d: float = Field(1.0, gt=0.0, description="streamwise ridge length / d")
-    profile: Literal["rectangular"] = "rectangular"
+    height_d: float = Field(_Scene.ridge_height_d, gt=0.0, lt=0.5, description="ridge height a/d")
+    count: int = Field(_Scene.ridge_count, ge=0, le=100, description="ridges per wall over the length l")
+    length_d: float = Field(_Scene.ridge_length_d, gt=0.0, description="streamwise ridge length / d")
+    profile: Literal["rectangular"] = _Scene.ridge_profile
 
 
 class DLVOSpec(_Strict):
-    """DLVO constants of table 1 (SI)."""
+    """DLVO constants of table 1 (SI): the fields, defaults and checks of
+    :class:`solver.dlvo.DLVOConstants`."""
 
-    kappa: float = Field(0.231e9, gt=0, description="inverse Debye length, m-1")
-    permittivity: float = Field(0.708e-9, gt=0, description="absolute fluid permittivity, F m-1")
-    psi: float = Field(0.025, gt=0, description="surface potential, V")
-    sigma: float = Field(0.5e-9, gt=0, description="Stern layer thickness, m")
-    cutoff: float = Field(100e-9, gt=0, description="outer cutoff distance, m")
-    inner_ramp: float = Field(0.6, gt=0, lt=1.0, description="inner ramp start, units of sigma")
+    kappa: float = Field(_DLVOConstants.kappa, description="inverse Debye length, m-1")
+    permittivity: float = Field(_DLVOConstants.permittivity,
+                                description="absolute fluid permittivity, F m-1")
+    psi: float = Field(_DLVOConstants.psi, description="surface potential, V")
+    sigma: float = Field(_DLVOConstants.sigma, description="Stern layer thickness, m")
+    cutoff: float = Field(_DLVOConstants.cutoff, description="outer cutoff distance, m")
+    inner_ramp: float = Field(_DLVOConstants.inner_ramp,
+                              description="inner ramp start, units of sigma")
+
+    @model_validator(mode="after")
+    def _solver(self):
+        _solver_check(_DLVOConstants, self.model_dump())
+        return self
 
 
 class DEMSpec(_Strict):
-    """Contact material (§2.2): Hertz + tangential history + Coulomb."""
+    """Contact material (§2.2): Hertz + tangential history + Coulomb; the fields, defaults and
+    checks of :class:`solver.dem.materials.Material` (friction is the grid's mu)."""
 
-    youngs_modulus: float = Field(5e6, gt=0, description="Young's modulus Y, Pa")
-    poisson: float = Field(0.5, gt=-1.0, le=0.5, description="Poisson ratio")
-    restitution: float = Field(0.8, gt=0.0, le=1.0, description="coefficient of restitution e")
+    youngs_modulus: float = Field(_Material.youngs_modulus, description="Young's modulus Y, Pa")
+    poisson: float = Field(_Material.poisson, description="Poisson ratio")
+    restitution: float = Field(_Material.restitution, description="coefficient of restitution e")
+
+    @model_validator(mode="after")
+    def _solver(self):
+        _solver_check(_Material, self.model_dump())
+        return self
 
 
 class SceneSpec(_Strict):
-    """Fixed numerics and physics of every trial; defaults are the paper's scene (DESIGN §3)."""
+    """Fixed numerics and physics of every trial; defaults are the paper's scene, taken from
+    ``solver.Scene`` (docs/design.md §3)."""
 
-    resolution: int = Field(10, ge=4, le=64, description="d/δx")
-    h_d: float = Field(15.0, gt=0, description="spanwise (periodic) height h/d")
-    l_d: float = Field(20.0, gt=0, description="streamwise length l/d")
+    resolution: int = Field(_Scene.resolution, ge=4, le=64, description="d/δx")
+    h_d: float = Field(_Scene.h_d, gt=0, description="spanwise (periodic) height h/d")
+    l_d: float = Field(_Scene.l_d, gt=0, description="streamwise length l/d")
     ridge: RidgeSpec = RidgeSpec()
-    density_ratio: float = Field(3.5, gt=0, description="ρ_p/ρ_f")
-    d: float = Field(5e-6, gt=0, description="particle diameter, m")
-    rho_f: float = Field(1000.0, gt=0, description="fluid density, kg m-3")
-    nu: float = Field(1.0e-6, gt=0, description="kinematic viscosity, m2 s-1")
-    tau: float = Field(1.0, gt=0.5, description="LBM relaxation time (ν* = (τ − ½)/3)")
-    collision: Literal["bgk", "trt"] = "bgk"
-    precision: Literal["f64", "f32"] = "f64"
-    stop_D: float = Field(200.0, gt=0, description="stop distance D̄ (3.1)")
+    density_ratio: float = Field(_Scene.density_ratio, gt=0, description="ρ_p/ρ_f")
+    d: float = Field(_Scene.d, gt=0, description="particle diameter, m")
+    rho_f: float = Field(_Scene.rho_f, gt=0, description="fluid density, kg m-3")
+    nu: float = Field(_Scene.nu, gt=0, description="kinematic viscosity, m2 s-1")
+    tau: float = Field(_Scene.tau, gt=0.5, description="LBM relaxation time (ν* = (τ − ½)/3)")
+    collision: Literal["bgk", "trt"] = _Scene.collision
+    precision: Literal["f64", "f32"] = _Scene.precision
+    stop_D: float = Field(_Scene.stop_D, gt=0, description="stop distance D̄ (3.1)")
     fidelity: Literal[FIDELITIES] = "paper"  # type: ignore[valid-type]
-    hydrodynamic_radius: Literal[HYDRODYNAMIC_RADII] = "nominal"  # type: ignore[valid-type]
+    hydrodynamic_radius: Literal[HYDRODYNAMIC_RADII] = _Scene.hydrodynamic_radius  # type: ignore[valid-type]
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 
@@ -150,8 +181,8 @@ class SceneSpec(_Strict):
                 "PSM radius, the paper's method); use fidelity: custom",
                 {"field": "hydrodynamic_radius", "tier": self.fidelity})
         if self.collision == "bgk" and self.tau != 1.0:
-            # BGK's wall location and viscosity-dependent error are tau dependent; DESIGN §4 uses
-            # TRT for tau != 1.
+            # BGK's wall location and viscosity-dependent error are tau dependent; docs/design.md
+            # §4 uses TRT for tau != 1.
             raise ValueError("collision: bgk is used with tau = 1 only; use trt for tau != 1")
         if self.h_d < 2.0 or self.l_d < 4.0:
             raise ValueError("h_d must be ≥ 2 and l_d ≥ 4 (particles and injection region must fit)")
@@ -357,7 +388,7 @@ def _pydantic_error(exc: ValidationError, lines, source) -> CampaignError:
     # pydantic adds union-member names (e.g. 'float', 'list[float]', 'RangeStep') to loc; drop them
     clean = tuple(p for p in loc if isinstance(p, int) or not _is_type_tag(str(p)))
     msg = err["msg"]
-    if err["type"] in ("tier_conflict", "calibrated_tier"):
+    if err["type"] in ("tier_conflict", "calibrated_tier", "solver_check"):
         clean = clean + (err["ctx"]["field"],)
     if err["type"] == "extra_forbidden":
         msg = "unknown key"

@@ -8,8 +8,8 @@ Total force F_e = F_LvdW + F_EDL + F_BR, for a sphere of diameter ``d`` and
 * ``kind="wall"``: a flat plate — (2.2), (2.5), Born sphere–plate;
 * ``kind="pair"``: an identical sphere — (2.3), (2.4), Born sphere–sphere (Feke et al. 1984).
 
-Inner treatment (§2.1): for 0 < ζ < ramp·σ (ramp = 0.6) the force is the linear ramp from
-F_e(ramp·σ) to 0 at ζ = 0; zero for ζ ≤ 0. Outer cutoff (§2.2): zero for ζ ≥ 100 nm.
+Inner treatment (§2.1): for 0 < ζ < inner_ramp·σ (inner_ramp = 0.6) the force is the linear ramp
+from F_e(inner_ramp·σ) to 0 at ζ = 0; zero for ζ ≤ 0. Outer cutoff (§2.2): zero for ζ ≥ 100 nm.
 
 Each equation is one Numba-jitted scalar function (usable inside the DEM loop); the public
 :func:`force`, :func:`max_adhesion_force` and :func:`hamaker_for_adhesion` are vectorised /
@@ -31,14 +31,14 @@ PERMITTIVITY = 0.708e-9  # absolute fluid permittivity, F/m
 PSI = 0.025  # surface potential, V
 SIGMA = 0.5e-9  # Stern layer thickness, m
 CUTOFF = 100e-9  # outer cutoff ζ_c, m (§2.2)
-RAMP = 0.6  # inner ramp start, in units of σ (§2.1)
+INNER_RAMP = 0.6  # inner ramp start, in units of σ (§2.1)
 
 
 @dataclass(frozen=True)
 class DLVOConstants:
     """The fixed DLVO constants of table 1 plus the cut-offs of §2.1–2.2 (SI units).
 
-    kappa [1/m], permittivity [F/m], psi [V], sigma [m], cutoff [m], ramp [dimensionless, in σ].
+    kappa [1/m], permittivity [F/m], psi [V], sigma [m], cutoff [m], inner_ramp [dimensionless, in σ].
     """
 
     kappa: float = KAPPA
@@ -46,7 +46,7 @@ class DLVOConstants:
     psi: float = PSI
     sigma: float = SIGMA
     cutoff: float = CUTOFF
-    ramp: float = RAMP
+    inner_ramp: float = INNER_RAMP
 
     def __post_init__(self):
         for name in ("kappa", "permittivity", "sigma", "cutoff"):
@@ -55,12 +55,13 @@ class DLVOConstants:
                 raise ParameterError(name, f"must be a positive finite number, got {v!r}")
         if not (0.0 <= self.psi < math.inf):
             raise ParameterError("psi", f"must be >= 0 V, got {self.psi!r}")
-        if not (0.0 < self.ramp and self.ramp * self.sigma < self.cutoff):
-            raise ParameterError("ramp", f"must satisfy 0 < ramp*sigma < cutoff, got {self.ramp!r}")
+        if not (0.0 < self.inner_ramp and self.inner_ramp * self.sigma < self.cutoff):
+            raise ParameterError("inner_ramp", "must satisfy 0 < inner_ramp*sigma < cutoff, got "
+                                               f"{self.inner_ramp!r}")
 
     def as_tuple(self):
-        """(kappa, permittivity, psi, sigma, cutoff, ramp) — the scalar arguments of the jitted kernels."""
-        return (self.kappa, self.permittivity, self.psi, self.sigma, self.cutoff, self.ramp)
+        """(kappa, permittivity, psi, sigma, cutoff, inner_ramp) — the scalar arguments of the jitted kernels."""
+        return (self.kappa, self.permittivity, self.psi, self.sigma, self.cutoff, self.inner_ramp)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -213,7 +214,7 @@ def force(kind, separation, hamaker, diameter, **constants):
 
     kind: "wall" (sphere–plate, A132) or "pair" (identical spheres, A131); separation ζ in m
     (scalar or array; vectorised); hamaker in J (≥ 0); diameter in m (> 0); ``constants`` override
-    the table-1 defaults of :class:`DLVOConstants` (kappa, permittivity, psi, sigma, cutoff, ramp).
+    the table-1 defaults of :class:`DLVOConstants` (kappa, permittivity, psi, sigma, cutoff, inner_ramp).
     Negative = attraction. Returns a float for scalar input, else an array of separation's shape.
     """
     _check(kind, hamaker, diameter)
@@ -229,7 +230,7 @@ def _minimum(kind, hamaker, diameter, c: DLVOConstants):
     """(ζ_min, F_min) of the force over (0, cutoff): dense log grid, then bounded Brent refine."""
     from scipy.optimize import minimize_scalar
 
-    z = np.geomspace(c.ramp * c.sigma, c.cutoff * (1 - 1e-12), 4001)
+    z = np.geomspace(c.inner_ramp * c.sigma, c.cutoff * (1 - 1e-12), 4001)
     f = _force_array(kind == "pair", z, float(hamaker), float(diameter), *c.as_tuple())
     i = int(np.argmin(f))
     lo, hi = z[max(i - 1, 0)], z[min(i + 1, z.size - 1)]
@@ -246,7 +247,7 @@ def max_adhesion_force(kind, hamaker, diameter, **constants):
     _check(kind, hamaker, diameter)
     c = constants_of(**constants)
     if hamaker == 0:
-        f = force(kind, np.geomspace(c.ramp * c.sigma, c.cutoff, 2001), 0.0, diameter, **asdict(c))
+        f = force(kind, np.geomspace(c.inner_ramp * c.sigma, c.cutoff, 2001), 0.0, diameter, **asdict(c))
         return float(max(0.0, -f.min()))
     return float(max(0.0, -_minimum(kind, hamaker, diameter, c)[1]))
 

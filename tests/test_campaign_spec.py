@@ -138,3 +138,44 @@ def test_plain_exponent_floats_are_numbers():
     # a quoted value stays a string and is refused
     with pytest.raises(CampaignError):
         parse_campaign(case(grid="grid:\n  phi: [0.05, 0.1]\n  G: '8.0e6'\n"))
+
+
+LBM_BASE = """\
+name: defaults
+seed: 1
+trials: 1
+model: lbm-dem
+grid:
+  phi: 0.1
+"""
+
+
+def test_campaign_defaults_build_exactly_the_solver_default_scene():
+    """One source of defaults: a campaign that gives nothing but φ̄ builds solver.Scene()
+    (every field, the DLVO constants and the contact material included)."""
+    from solver import Scene
+    from clogcampaign.expand import points
+    from clogcampaign.models.lbm_dem import build_scene
+    spec = parse_campaign(LBM_BASE)
+    (pt,) = points(spec)
+    built = build_scene(spec, pt.params)
+    assert built == Scene()
+    assert built.as_dict() == Scene().as_dict()
+
+
+@pytest.mark.parametrize("block,value,field", [
+    ("dlvo", "{psi: -0.01}", "psi"), ("dlvo", "{inner_ramp: 0}", "inner_ramp"),
+    ("dlvo", "{sigma: 2.0e-7}", "inner_ramp"), ("dlvo", "{kappa: 0}", "kappa"),
+    ("dem", "{youngs_modulus: 0}", "youngs_modulus"), ("dem", "{poisson: -1}", "poisson")])
+def test_scene_blocks_are_refused_by_the_solvers_own_checks(block, value, field):
+    """The dlvo and dem blocks are checked by solver.dlvo.DLVOConstants and
+    solver.dem.materials.Material themselves, so a campaign refuses exactly what a trial would."""
+    with pytest.raises(CampaignError) as exc:
+        parse_campaign(case(extra_top=f"scene: {{{block}: {value}}}\n"))
+    assert f"scene.{block}.{field}: " in str(exc.value), str(exc.value)
+
+
+def test_zero_surface_potential_is_allowed_by_campaign_and_solver():
+    """ψ = 0 (no double-layer repulsion) is one value both accept: the solver's check is ψ ≥ 0."""
+    spec = parse_campaign(case(extra_top="scene: {dlvo: {psi: 0}}\n"))
+    assert spec.scene.dlvo.psi == 0.0

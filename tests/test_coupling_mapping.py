@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from solver.coupling.mapping import (Coupler, NodeGrid, build_node_map, solid_fraction_field,
-                                     weight_B)
+from solver.coupling.mapping import Coupler, NodeGrid, build_node_map, solid_fraction_field
+from solver.lbm.psm import b_weight
 from solver.coupling.units import LatticeUnits
 from solver.errors import ParameterError
 
@@ -131,7 +131,7 @@ def _fields(grid, layout="last"):
 
 
 def test_scatter_B_and_solid_velocity():
-    """Single-particle nodes: B = weight_B(ε, τ), u_s = v + ω × r (≤ 1e-14); shared nodes: ε summed
+    """Single-particle nodes: B = b_weight(ε, τ), u_s = v + ω × r (≤ 1e-14); shared nodes: ε summed
     and capped at 1, u_s the ε-weighted mean, shares add to 1 exactly."""
     tau = 0.8
     pos = np.array([[8.0, 8.0, 9.0], [8.0, 8.0, 15.5]])      # 6.5 apart, R = 3.5 → overlap
@@ -148,13 +148,13 @@ def test_scatter_B_and_solid_velocity():
     assert shared.sum() > 0
     ush = vel[owner] + np.cross(omg[owner], m.rel)
     single = ~shared & (m.eps > 0)
-    assert np.abs(Bf[m.node[single]] - weight_B(m.eps[single], tau)).max() <= 1e-14
+    assert np.abs(Bf[m.node[single]] - b_weight(m.eps[single], tau)).max() <= 1e-14
     assert np.abs(usf[m.node[single]] - ush[single]).max() <= 1e-14
     assert np.all(m.share[single] == 1.0)
     for node in np.unique(m.node[shared]):
         sel = m.node == node
         es = m.eps[sel].sum()
-        assert Bf[node] == pytest.approx(float(weight_B(min(es, 1.0), tau)), abs=1e-14)
+        assert Bf[node] == pytest.approx(float(b_weight(min(es, 1.0), tau)), abs=1e-14)
         assert np.abs(usf[node] - (m.eps[sel, None] * ush[sel]).sum(0) / es).max() <= 1e-14
         assert m.share[sel].sum() == pytest.approx(1.0, abs=1e-15)
     assert cp.solid_fraction().max() == 1.0
@@ -335,7 +335,7 @@ def _brute_eps(pos, R, grid, mask=None):
 def test_eps_sum_matches_brute_force_reference():
     """Σε per node from the segment map (and Coupler.solid_fraction after a scatter) equals the
     all-nodes × all-particles reference within 1e-12 (rounding of r only), for 6 overlapping
-    particles across the periodic y and z ends and a masked wall layer; B = weight_B(min(Σε, 1))."""
+    particles across the periodic y and z ends and a masked wall layer; B = b_weight(min(Σε, 1))."""
     rng = np.random.default_rng(21)
     R = 3.3
     pos = np.column_stack([rng.uniform(4, 20, 6), rng.uniform(-2, 26, 6), rng.uniform(-2, 26, 6)])
@@ -351,7 +351,7 @@ def test_eps_sum_matches_brute_force_reference():
     B, us = np.zeros(GRID.shape), np.zeros((3,) + GRID.shape)
     cp.scatter(m, np.zeros((6, 3)), np.zeros((6, 3)), B, us)
     assert np.abs(cp.solid_fraction() - np.minimum(ref, 1.0)).max() <= 1e-12
-    assert np.abs(B - weight_B(np.minimum(ref, 1.0), 0.8)).max() <= 1e-12
+    assert np.abs(B - b_weight(np.minimum(ref, 1.0), 0.8)).max() <= 1e-12
     cp.clear(m, B, us)
     assert not cp.solid_fraction().any() and not B.any() and not us.any()
 
@@ -399,3 +399,55 @@ def test_near_flags_pairs_and_wraps():
         assert list(m.near) == [want, want]
     assert list(build_node_map([[10.0, 10.0, 10.0], [10.0, 10.0, 20.0]], R,
                                NodeGrid(24, 24, 24, o_x=2, periodic_z=False)).near) == [0, 0]
+
+
+def test_zick_homsy_case_maps_its_sphere_with_the_production_mapping(monkeypatch):
+    """The Zick & Homsy verification checks the ε and B a trial uses: its sphere goes through
+    the coupling's build_node_map and Coupler.scatter, not a verification-only copy."""
+    from solver.coupling import mapping
+    from solver.verification import lbm as vlbm
+    calls = []
+    real = mapping.build_node_map
+
+    def counting(*a, **k):
+        calls.append(k.get("method", "linear"))
+        return real(*a, **k)
+
+    monkeypatch.setattr(mapping, "build_node_map", counting)
+    rec = vlbm.sphere_drag(c=0.125, resolution=4, max_steps=200)
+    assert calls == ["linear"]
+    assert rec.details["steps"] == 200
+
+
+def test_zick_homsy_fields_are_those_of_the_coupler():
+    """The case's (ε, B, u_s) equal what Coupler.scatter writes for the same resting sphere, and
+    B is the one weighting b_weight(min(Σε, 1), τ)."""
+    from solver.verification.lbm import mapped_sphere_fields, sphere_array_box
+    L, a = sphere_array_box(0.216, 6)
+    eps, B, us = mapped_sphere_fields(L, a, 0.8)
+    grid = NodeGrid(L, L, L)
+    m = build_node_map([(L / 2, L / 2, L / 2)], a, grid)
+    ref = np.zeros(grid.size)
+    np.add.at(ref, m.node, m.eps)
+    assert np.array_equal(eps.reshape(-1), np.minimum(ref, 1.0))
+    assert np.array_equal(B.reshape(-1), np.where(ref > 0, b_weight(np.minimum(ref, 1.0), 0.8), 0.0))
+    assert not us.any()
+
+
+def test_wrapped_axis_needs_one_visiting_diameter():
+    """A periodic axis is long enough when no line meets the particle twice: ny > 2 r_out with
+    r_out = R + ½ − 0.084/R (linear ε) or R + √3/2 (sub-sampled); the d/δx 6, c = 0.216 sphere
+    array box (8 nodes, R = 2.98) fits, and the ε it maps is the whole sphere's."""
+    R = 2.98
+    grid = NodeGrid(8, 8, 8)
+    m = build_node_map([(4.0, 4.0, 4.0)], R, grid)
+    big = build_node_map([(8.0, 8.0, 8.0)], R, NodeGrid(16, 16, 16))
+    assert m.eps.sum() == pytest.approx(big.eps.sum(), rel=1e-14)
+    r_out = R + 0.5 - 0.084 / R             # 3.45: 2 r_out = 6.90
+    build_node_map([(4.0, 3.5, 4.0)], R, NodeGrid(8, 7, 8))
+    with pytest.raises(ParameterError, match="^h"):
+        build_node_map([(4.0, 3.5, 4.0)], R, NodeGrid(8, int(2 * r_out), 8))
+    with pytest.raises(ParameterError, match="^h"):    # 2 (R + √3/2) = 7.69
+        build_node_map([(4.0, 3.5, 4.0)], R, NodeGrid(8, 7, 8), method="exact")
+    with pytest.raises(ParameterError, match="^l"):
+        build_node_map([(4.0, 4.0, 3.5)], R, NodeGrid(8, 8, 6))

@@ -88,7 +88,7 @@ def test_figure4_equilibrium():
 @pytest.mark.parametrize("kw,field", [({"poisson": 0.6}, "poisson"), ({"poisson": -1.0}, "poisson"),
                                       ({"restitution": 0.0}, "restitution"),
                                       ({"restitution": 1.2}, "restitution"),
-                                      ({"friction": -0.1}, "mu"), ({"youngs": 0.0}, "youngs_modulus")])
+                                      ({"friction": -0.1}, "mu"), ({"youngs_modulus": 0.0}, "youngs_modulus")])
 def test_bad_material(kw, field):
     with pytest.raises(ParameterError) as e:
         Material(**kw)

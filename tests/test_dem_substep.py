@@ -42,7 +42,7 @@ def test_contact_bound():
     """20 steps per Hertz contact: a stiff material at high speed needs sub-steps."""
     from solver.dem import Material, hertz_contact_time
 
-    mat = Material(youngs=5e9)
+    mat = Material(youngs_modulus=5e9)
     n, reason = choose_n_sub(0.0, DT, 5e-6, 1.0, material=mat)
     m = mat.density * math.pi * (5e-6) ** 3 / 6
     tc = hertz_contact_time(m / 2, 1.25e-6, mat.y_eff, 1.0)

@@ -1,4 +1,4 @@
-"""Particles → lattice nodes for the partially saturated method (PSM), and back (DESIGN §4).
+"""Particles → lattice nodes for the partially saturated method (PSM), and back (docs/design.md §4).
 
 Conventions (shared with ``solver.lbm`` and ``solver.dem``)
 ------------------------------------------------------------
@@ -11,8 +11,8 @@ Conventions (shared with ``solver.lbm`` and ``solver.dem``)
   :class:`solver.coupling.units.LatticeUnits` (positions ÷ δx, velocities × δt/δx, ω × δt) and the
   returned force/torque with ``force_to_si`` / ``torque_to_si``.
 
-Solid fraction per node
------------------------
+Solid fraction per node (:func:`solver.lbm.psm.eps_node`, the one definition)
+------------------------------------------------------------------------------
 ``method="linear"`` (production): the linear distance approximation used by the paper's own
 PSM code (TCLB) after Noble & Torczynski (1998),
 ``ε = clamp(R − 0.084/R + 0.5 − r, 0, 1)`` with r the node-centre–particle-centre distance and R the
@@ -67,10 +67,9 @@ import numpy as np
 from numba import njit
 
 from ..errors import ParameterError
+from ..lbm.psm import EPS_METHODS, b_weight, eps_node, visit_radius
 
-LINEAR_A = 0.084          # Noble & Torczynski / TCLB linear-approximation constant
-METHODS = {"linear": 0, "exact": 1}
-_HALF_DIAG = 0.8660254037844386   # √3/2: half the diagonal of a unit cell
+METHODS = EPS_METHODS
 
 
 @dataclass(frozen=True)
@@ -170,39 +169,6 @@ class NodeMap:
 # kernels
 # ------------------------------------------------------------------------------------------
 @njit(cache=True)
-def _eps_node(dx, dy, dz, R, method, nsub):
-    """ε of the node whose centre is at (dx, dy, dz) from the particle centre."""
-    r = np.sqrt(dx * dx + dy * dy + dz * dz)
-    if method == 0:
-        e = R - LINEAR_A / R + 0.5 - r
-        if e <= 0.0:
-            return 0.0
-        if e >= 1.0:
-            return 1.0
-        return e
-    if r + _HALF_DIAG <= R:
-        return 1.0
-    if r - _HALF_DIAG >= R:
-        return 0.0
-    inv = 1.0 / nsub
-    R2 = R * R
-    cnt = 0
-    for a in range(nsub):
-        px = dx - 0.5 + (a + 0.5) * inv
-        px2 = px * px
-        for b in range(nsub):
-            py = dy - 0.5 + (b + 0.5) * inv
-            pxy = px2 + py * py
-            if pxy > R2:
-                continue
-            for c in range(nsub):
-                pz = dz - 0.5 + (c + 0.5) * inv
-                if pxy + pz * pz <= R2:
-                    cnt += 1
-    return cnt / (nsub * nsub * nsub)
-
-
-@njit(cache=True)
 def _irange(c, R, off, n, wrap):
     """Index range [lo, hi] of node centres (i + 0.5 − off) within c ± (R + 1); clipped if not wrap."""
     lo = int(np.ceil(c - R - 1.5 + off))
@@ -232,7 +198,7 @@ def _segments(p, pos, rad, nx, ny, nz, ox, pz, method, write, s0, e0,
     cy = pos[p, 1]
     cz = pos[p, 2]
     R = rad[p]
-    r_out = R + 0.5 - LINEAR_A / R if method == 0 else R + _HALF_DIAG
+    r_out = visit_radius(R, method)
     r_out2 = r_out * r_out
     ilo, ihi = _irange(cx, R, ox, nx, False)
     jlo, jhi = _irange(cy, R, 0.0, ny, True)
@@ -307,7 +273,7 @@ def _build(pos, rad, nx, ny, nz, ox, pz, method, nsub, mask, use_mask):
             base = seg_base[s]
             k0 = seg_k0[s]
             for q in range(seg_len[s]):
-                e = _eps_node(dx, dy, dz0 + q, R, method, nsub)
+                e = eps_node(dx, dy, dz0 + q, R, method, nsub)
                 if use_mask:
                     k = k0 + q
                     if pz:
@@ -350,7 +316,7 @@ def _near_flags(pos, rad, method, ny, nz, pz):
     rmax = 0.0
     for p in range(n):
         R = rad[p]
-        ro[p] = R + 0.5 - LINEAR_A / R if method == 0 else R + _HALF_DIAG
+        ro[p] = visit_radius(R, method)
         if ro[p] > rmax:
             rmax = ro[p]
     zc = np.empty(n)
@@ -408,7 +374,7 @@ def _sum_eps(seg_ptr, seg_base, seg_k0, seg_len, seg_start, eps, nz, pz, near, e
 
 @njit(cache=True)
 def _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                 vel, omg, t, eps_field, B, us, ns, cs, share):
+                 vel, omg, tau, eps_field, B, us, ns, cs, share):
     """Shares for every entry; B and u_s (plain stores) at the nodes a particle has to itself
     (share exactly 1). Such a node belongs to exactly one particle, so the order does not matter
     (serial on purpose, see ``_build``). Σε at a node is read from the workspace for ``near``
@@ -446,12 +412,12 @@ def _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, 
                     us[m * ns + cs] = uy0 - wx * q
                     us[m * ns + 2 * cs] = uz
                     ec = es if es < 1.0 else 1.0
-                    B[m] = ec * t / ((1.0 - ec) + t)
+                    B[m] = b_weight(ec, tau)
 
 
 @njit(cache=True)
 def _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                    vel, omg, t, eps_field, B, us, ns, cs, share):
+                    vel, omg, tau, eps_field, B, us, ns, cs, share):
     """Serial pass over the shared entries (0 ≤ share < 1 at a node with Σε > 0; only ``near``
     particles have any): u_s += share·(v + ω × r), B = B(min(Σε, 1)) — the ε-weighted mean
     solid velocity."""
@@ -488,18 +454,18 @@ def _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, n
                 us[m * ns + cs] += sh * (vel[p, 1] + omg[p, 2] * rx - omg[p, 0] * rz)
                 us[m * ns + 2 * cs] += sh * (vel[p, 2] + omg[p, 0] * ry - omg[p, 1] * rx)
                 ec = es if es < 1.0 else 1.0
-                B[m] = ec * t / ((1.0 - ec) + t)
+                B[m] = b_weight(ec, tau)
 
 
 @njit(cache=True)
 def _scatter_all(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                 vel, omg, t, eps_field, B, us, ns, cs, share):
+                 vel, omg, tau, eps_field, B, us, ns, cs, share):
     """Σε per node (near particles), then the single-owner nodes, then the shared ones."""
     _sum_eps(seg_ptr, seg_base, seg_k0, seg_len, seg_start, eps, nz, pz, near, eps_field)
     _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                 vel, omg, t, eps_field, B, us, ns, cs, share)
+                 vel, omg, tau, eps_field, B, us, ns, cs, share)
     _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                    vel, omg, t, eps_field, B, us, ns, cs, share)
+                    vel, omg, tau, eps_field, B, us, ns, cs, share)
 
 
 @njit(cache=True)
@@ -586,13 +552,6 @@ def _clear_fields(seg_ptr, seg_base, seg_k0, seg_len, nz, pz, near, eps_field, B
 # ------------------------------------------------------------------------------------------
 # public API
 # ------------------------------------------------------------------------------------------
-def weight_B(eps, tau: float):
-    """PSM weighting B = ε(τ − ½)/((1 − ε) + (τ − ½)) (Noble & Torczynski 1998), ε ∈ [0, 1]."""
-    eps = np.asarray(eps, dtype=np.float64)
-    t = tau - 0.5
-    return eps * t / ((1.0 - eps) + t)
-
-
 def build_node_map(pos_lu, radius_lu, grid: NodeGrid, *, method: str = "linear", n_sub: int = 8,
                    solid_mask=None) -> NodeMap:
     """Per-particle node lists (line segments) with each particle's own ε.
@@ -612,13 +571,15 @@ def build_node_map(pos_lu, radius_lu, grid: NodeGrid, *, method: str = "linear",
     if int(n_sub) < 1:
         raise ParameterError("coupling.n_sub", f"must be ≥ 1, got {n_sub}")
     if n:
-        span = 2 * float(rad.max()) + 3.0
-        if grid.ny < span:
+        # a wrapped axis must be at least one visiting diameter long, or a line would meet the
+        # same particle twice (two node centres one period apart both within r_out)
+        span = 2.0 * float(visit_radius(float(rad.max()), METHODS[method]))
+        if grid.ny <= span:
             raise ParameterError("h", f"ny = {grid.ny} nodes is too small for particles of radius "
-                                      f"{rad.max():g} δx (need ≥ {span:g} for the periodic mapping)")
-        if grid.periodic_z and grid.nz < span:
+                                      f"{rad.max():g} δx (need > {span:g} for the periodic mapping)")
+        if grid.periodic_z and grid.nz <= span:
             raise ParameterError("l", f"nz = {grid.nz} nodes is too small for particles of radius "
-                                      f"{rad.max():g} δx (need ≥ {span:g})")
+                                      f"{rad.max():g} δx (need > {span:g})")
     if solid_mask is None:
         mask, use_mask = np.zeros(1, dtype=np.uint8), False
     else:
@@ -687,7 +648,7 @@ class Coupler:
         Bf = _flat_scalar(B, self.grid, "B")
         usf, ns, cs = _flat_vector(u_s, self.grid, "u_s")
         _scatter_all(*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, nmap.near, vel, omg,
-                     self.tau - 0.5, self.eps_sum, Bf, usf, ns, cs, nmap.share)
+                     self.tau, self.eps_sum, Bf, usf, ns, cs, nmap.share)
         self._last = nmap
 
     def gather(self, nmap: NodeMap, F_node) -> tuple[np.ndarray, np.ndarray]:

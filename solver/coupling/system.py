@@ -78,6 +78,7 @@ import numpy as np
 from numba import njit
 
 from solver.coupling.mapping import Coupler, NodeGrid, build_node_map, METHODS
+from solver.dem.sphere import sphere_volume
 from solver.coupling.units import LatticeUnits
 from solver.dem import DEM, DEMParams, Geometry, append_particles
 from solver.dem.state import EMPTY, ParticleState
@@ -152,11 +153,6 @@ def _flag_segments(flags, base, prev, seg_base, nz, bit, out):
             out[n] = line
             n += 1
     return n
-
-
-def sphere_volume(radius):
-    """V_p = (4/3)π R³ (m³ for R in m)."""
-    return (4.0 / 3.0) * math.pi * np.asarray(radius, dtype=np.float64) ** 3
 
 
 class CoupledSystem:

@@ -7,12 +7,13 @@ import time
 import numpy as np
 
 from .cells import find_pairs, find_pairs_brute
+from .sphere import sphere_volume
 
 
 def _packing(n, phi, d, seed):
     rng = np.random.default_rng(seed)
     r = np.full(n, 0.5 * d)
-    vol = n * np.pi * d ** 3 / 6 / phi
+    vol = sphere_volume(0.5 * d, n) / phi
     s = (vol / (2.0 * 15.0 * 20.0)) ** (1 / 3)  # test-cell aspect x:y:z = 2:15:20
     box = np.array([2.0 * s, 15.0 * s, 20.0 * s])
     return rng.random((n, 3)) * box, r, box

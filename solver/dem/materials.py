@@ -18,19 +18,19 @@ from solver.errors import ParameterError
 
 @dataclass(frozen=True)
 class Material:
-    """Young's modulus ``youngs`` [Pa], Poisson ratio ``poisson`` ∈ (−1, 0.5], restitution
+    """Young's modulus ``youngs_modulus`` [Pa], Poisson ratio ``poisson`` ∈ (−1, 0.5], restitution
     ``restitution`` ∈ (0, 1], Coulomb friction ``friction`` ≥ 0, density ``density`` [kg/m³].
     Defaults: the paper (Y = 5 MPa, ν = 0.5, e = 0.8, μ = 1.0, ρ_p = 3.5 × 1000 kg/m³)."""
 
-    youngs: float = 5.0e6
+    youngs_modulus: float = 5.0e6
     poisson: float = 0.5
     restitution: float = 0.8
     friction: float = 1.0
     density: float = 3500.0
 
     def __post_init__(self):
-        if not (math.isfinite(self.youngs) and self.youngs > 0):
-            raise ParameterError("youngs_modulus", f"must be > 0 Pa, got {self.youngs!r}")
+        if not (math.isfinite(self.youngs_modulus) and self.youngs_modulus > 0):
+            raise ParameterError("youngs_modulus", f"must be > 0 Pa, got {self.youngs_modulus!r}")
         if not (-1.0 < self.poisson <= 0.5):
             raise ParameterError("poisson", f"must be in (-1, 0.5], got {self.poisson!r}")
         if not (0.0 < self.restitution <= 1.0):
@@ -43,12 +43,12 @@ class Material:
     @property
     def y_eff(self) -> float:
         """Y* [Pa] for two bodies of this material."""
-        return 1.0 / (2.0 * (1.0 - self.poisson ** 2) / self.youngs)
+        return 1.0 / (2.0 * (1.0 - self.poisson ** 2) / self.youngs_modulus)
 
     @property
     def g_eff(self) -> float:
         """G* [Pa] for two bodies of this material (LIGGGHTS definition)."""
-        return 1.0 / (2.0 * 2.0 * (2.0 - self.poisson) * (1.0 + self.poisson) / self.youngs)
+        return 1.0 / (2.0 * 2.0 * (2.0 - self.poisson) * (1.0 + self.poisson) / self.youngs_modulus)
 
     @property
     def beta(self) -> float:

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from solver.errors import ParameterError
+from .sphere import sphere_mass
 
 EMPTY = np.iinfo(np.int64).min
 MAX_CONTACTS = 24
@@ -60,7 +61,7 @@ def make_state(position, radius, density, velocity=None, omega=None, fixed=None)
         raise ParameterError("diameter", "particle diameters must be > 0 m")
     if not (np.isfinite(density) and density > 0):
         raise ParameterError("density", f"must be > 0 kg/m^3, got {density!r}")
-    mass = density * 4.0 / 3.0 * np.pi * rad ** 3
+    mass = sphere_mass(density, rad)
     vel = np.zeros((n, 3)) if velocity is None else np.array(velocity, dtype=np.float64).reshape(n, 3)
     om = np.zeros((n, 3)) if omega is None else np.array(omega, dtype=np.float64).reshape(n, 3)
     fx = np.zeros(n, np.uint8) if fixed is None else np.asarray(fixed, dtype=np.uint8).copy()

@@ -21,6 +21,7 @@ import numpy as np
 from solver import dlvo as _dlvo
 from solver.errors import ParameterError
 from .materials import Material, hertz_contact_time
+from .sphere import sphere_mass
 
 
 def paper_n_sub(ad_w: float) -> int:
@@ -56,7 +57,7 @@ def choose_n_sub(ad_w: float, dt_lbm: float, diameter: float, v_scene: float,
     if ad_w < 0:
         raise ParameterError("Ad_w", f"must be >= 0, got {ad_w!r}")
     r = 0.5 * diameter
-    m = mat.density * math.pi * diameter ** 3 / 6.0
+    m = sphere_mass(mat.density, r)
     cands = []
     if hamaker_wall > 0 or hamaker_pair > 0:
         if ad_w > 0:

@@ -28,6 +28,7 @@ from numba import njit, prange
 
 from solver.errors import ParameterError
 from solver.lbm.lattice import C, W, OPP, Q, trt_tau_minus, CS2
+from solver.lbm.lattice import viscosity_from_tau
 from solver.lbm import kernels
 from solver.lbm.psm import b_from_eps
 
@@ -452,4 +453,4 @@ class Fluid:
 
     @property
     def nu(self) -> float:
-        return (self.tau - 0.5) / 3.0
+        return viscosity_from_tau(self.tau)

@@ -3,7 +3,7 @@
 The node operator itself (NEBB or superposition Ω^s, fused into the stream–collide kernel) is in
 :mod:`solver.lbm.psm_node`; this module maps particles to per-node fields:
 
-* ε from the linear distance approximation (DESIGN §4), ε = clamp(R − 0.084/R + 0.5 − r, 0, 1),
+* ε from the linear distance approximation (docs/design.md §4), ε = clamp(R − 0.084/R + 0.5 − r, 0, 1),
   r = distance of the node centre from the sphere centre, R the radius (lattice units); or from
   exact sub-sampling of the node cube (``subsample`` points per axis) as the verification option;
 * B = ε(τ − ½)/((1 − ε) + (τ − ½)) (Noble & Torczynski 1998, weighting "B2").
@@ -30,19 +30,67 @@ def b_weight(eps, tau):
     return eps * t / ((1.0 - eps) + t)
 
 
+#: constant of the linear ε approximation (Noble & Torczynski 1998, as in the paper's TCLB code)
+LINEAR_A = 0.084
+#: ε methods by name: the linear approximation (production) and n³ sub-sampling (verification)
+EPS_METHODS = {"linear": 0, "exact": 1}
+_HALF_DIAG = 0.8660254037844386   # √3/2: half the diagonal of a unit cell
+
+
 @njit(cache=True)
 def eps_linear(r, R):
     """Solid fraction of a node at distance r from a sphere centre of radius R (lattice units).
 
-    Linear distance approximation ε = clamp(R − 0.084/R + 0.5 − r, 0, 1) (DESIGN §4, as in the
-    paper's TCLB code; the 0.084/R term keeps the sphere volume right to first order).
+    Linear distance approximation ε = clamp(R − 0.084/R + 0.5 − r, 0, 1) (docs/design.md §4, as
+    in the paper's TCLB code; the 0.084/R term keeps the sphere volume right to first order).
     """
-    e = R - 0.084 / R + 0.5 - r
-    if e < 0.0:
+    e = R - LINEAR_A / R + 0.5 - r
+    if e <= 0.0:
         return 0.0
-    if e > 1.0:
+    if e >= 1.0:
         return 1.0
     return e
+
+
+@njit(cache=True)
+def eps_node(dx, dy, dz, R, method, nsub):
+    """ε of the node whose centre is at (dx, dy, dz) from the centre of a sphere of radius R.
+
+    ``method`` 0: :func:`eps_linear`; 1: the volume fraction of the node's unit cell inside the
+    sphere by midpoint sub-sampling with ``nsub``³ points (cells wholly inside or outside are
+    classified without sampling). Lattice units. The one definition the coupling's mapping and
+    the verification helpers below both use.
+    """
+    r = np.sqrt(dx * dx + dy * dy + dz * dz)
+    if method == 0:
+        return eps_linear(r, R)
+    if r + _HALF_DIAG <= R:
+        return 1.0
+    if r - _HALF_DIAG >= R:
+        return 0.0
+    inv = 1.0 / nsub
+    R2 = R * R
+    cnt = 0
+    for a in range(nsub):
+        px = dx - 0.5 + (a + 0.5) * inv
+        px2 = px * px
+        for b in range(nsub):
+            py = dy - 0.5 + (b + 0.5) * inv
+            pxy = px2 + py * py
+            if pxy > R2:
+                continue
+            for c in range(nsub):
+                pz = dz - 0.5 + (c + 0.5) * inv
+                if pxy + pz * pz <= R2:
+                    cnt += 1
+    return cnt / (nsub * nsub * nsub)
+
+
+@njit(cache=True)
+def visit_radius(R, method):
+    """Radius about a sphere's centre beyond which no node centre has ε > 0 (lattice units):
+    R + ½ − 0.084/R for the linear ε, R + √3/2 for the sub-sampled one."""
+    return R + 0.5 - LINEAR_A / R if method == 0 else R + _HALF_DIAG
 
 
 @njit(cache=True)
@@ -88,23 +136,7 @@ def add_sphere_fraction(eps, us, center, radius, velocity, origin_x, periodic_x,
                 r = math.sqrt(dx * dx + dy * dy + dz * dz)
                 if r > radius + 0.9:
                     continue
-                if subsample > 0:
-                    if r < radius - 0.9:
-                        e = 1.0
-                    else:
-                        cnt = 0
-                        h = 1.0 / subsample
-                        for a in range(subsample):
-                            px = dx - 0.5 + (a + 0.5) * h
-                            for b in range(subsample):
-                                py = dy - 0.5 + (b + 0.5) * h
-                                for c in range(subsample):
-                                    pz = dz - 0.5 + (c + 0.5) * h
-                                    if px * px + py * py + pz * pz <= radius * radius:
-                                        cnt += 1
-                        e = cnt / (subsample * subsample * subsample)
-                else:
-                    e = eps_linear(r, radius)
+                e = eps_node(dx, dy, dz, radius, 1 if subsample > 0 else 0, subsample)
                 if e <= 0.0:
                     continue
                 old = eps[i, j, k]

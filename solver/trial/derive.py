@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 from ..errors import ParameterError
+from ..lbm.lattice import viscosity_from_tau
 
 
 def mean_velocity_from_stokes(St: float, nu: float, density_ratio: float, d: float) -> float:
@@ -34,15 +35,10 @@ def adhesion_number(F_a: float, rho_f: float, nu: float, d: float, v_mean: float
     return F_a / (3.0 * math.pi * rho_f * nu * d * v_mean)
 
 
-def lattice_viscosity(tau: float) -> float:
-    """ν* = (τ − ½)/3, lattice units (δx²/δt)."""
-    return (tau - 0.5) / 3.0
-
-
 def lattice_time_step(d: float, resolution: int, nu: float, tau: float) -> float:
     """δt = ν* δx² / ν with δx = d/N (DESIGN §3). s."""
     dx = d / resolution
-    return lattice_viscosity(tau) * dx * dx / nu
+    return viscosity_from_tau(tau) * dx * dx / nu
 
 
 def derive(point: dict, scene) -> dict:
@@ -69,7 +65,7 @@ def derive(point: dict, scene) -> dict:
     G_lu = G * dt * dt / (rho_f * dx)   # force per volume: kg m⁻² s⁻² → ρ δx/δt²
     out = {
         "d_si": d, "w_si": w, "v_mean_si": v, "St": St, "G_si": G,
-        "dx_si": dx, "dt_si": dt, "tau": tau, "nu_lu": lattice_viscosity(tau),
+        "dx_si": dx, "dt_si": dt, "tau": tau, "nu_lu": viscosity_from_tau(tau),
         "v_mean_lu": v_lu, "G_lu": G_lu, "mach_lu": v_lu * math.sqrt(3.0),
         "steps_per_D": d / (v * dt),
         "lbm_steps_estimate": scene.stop_D * d / (v * dt),
@@ -83,8 +79,8 @@ def material(point: dict, scene):
     """The DEM material of a point: scene.dem constants, μ from the grid, ρ_p = ratio × ρ_f."""
     from ..dem.materials import Material
     m = scene.dem
-    return Material(youngs=m.youngs_modulus, poisson=m.poisson, restitution=m.restitution,
-                    friction=float(point.get("mu", 1.0)), density=scene.density_ratio * scene.rho_f)
+    return Material(youngs_modulus=m.youngs_modulus, poisson=m.poisson, restitution=m.restitution,
+                    friction=float(point.get("mu", Material.friction)), density=scene.density_ratio * scene.rho_f)
 
 
 def _substeps(point: dict, scene, d: float, v: float, dt: float, derived: dict) -> dict:
@@ -126,4 +122,4 @@ def _electrostatics(point: dict, scene, d: float, v: float) -> dict:
 def _dlvo_constants(scene) -> dict:
     c = scene.dlvo
     return {"kappa": c.kappa, "permittivity": c.permittivity, "psi": c.psi, "sigma": c.sigma,
-            "cutoff": c.cutoff, "ramp": c.inner_ramp}
+            "cutoff": c.cutoff, "inner_ramp": c.inner_ramp}

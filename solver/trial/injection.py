@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ParameterError
+from ..dem.sphere import sphere_volume
 
 _BATCH = 64      # candidates drawn per rng call (rng.random((64, 3)))
 PHI_CAP = 0.36   # DESIGN §3: cap ≈ 0.36 (random sequential addition jams at ≈ 0.38)
@@ -129,7 +130,7 @@ def region_solid_fraction(positions, radius: float, region: InjectionRegion,
         vol = sphere_volume_in_slab(pos[:, 2], radius, region.z_lo, region.z_hi).sum()
     elif count == "centre":
         inside = (pos[:, 2] >= region.z_lo) & (pos[:, 2] < region.z_hi)
-        vol = inside.sum() * (4.0 / 3.0) * math.pi * radius ** 3
+        vol = sphere_volume(radius, inside.sum())
     else:
         raise ParameterError("injection.count", f"must be 'exact' or 'centre', got {count!r}")
     return float(vol / region.volume)
@@ -174,7 +175,7 @@ def inject(positions, radius: float, region: InjectionRegion, phi_target: float,
     if region.h < 2 * radius + clearance:
         raise ParameterError("h", f"periodic height {region.h:g} is below one particle diameter")
     pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
-    vp = (4.0 / 3.0) * math.pi * radius ** 3
+    vp = float(sphere_volume(radius))
     V = region.volume
     if count == "exact":
         vol = float(sphere_volume_in_slab(pos[:, 2], radius, region.z_lo, region.z_hi).sum())

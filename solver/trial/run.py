@@ -116,7 +116,7 @@ class Scene:
     Ad_p: float = 0.0
     A132: float | None = None         # J; replaces Ad_w when given
     A131: float | None = None         # J; replaces Ad_p when given
-    mu: float = 1.0
+    mu: float = Material.friction
     d: float = 5e-6
     # scene block (clogcampaign.spec.SceneSpec)
     resolution: int = 10
@@ -135,9 +135,9 @@ class Scene:
     stop_D: float = 200.0
     fidelity: str | None = None   # tier name; None: the tier these numerics are, else "custom"
     dlvo: _dlvo.DLVOConstants = _dlvo.DLVOConstants()
-    youngs_modulus: float = 5e6
-    poisson: float = 0.5
-    restitution: float = 0.8
+    youngs_modulus: float = Material.youngs_modulus
+    poisson: float = Material.poisson
+    restitution: float = Material.restitution
     # hydrodynamic radius of the lattice spheres: "nominal" (the paper's method) or "calibrated"
     # (mapped with R + radius_offset_lu; ΔR from clogcampaign's committed table, docs/design.md)
     hydrodynamic_radius: str = "nominal"
@@ -234,10 +234,10 @@ class Scene:
         p = dict(params)
         s = scene_spec
         kw = dict(
-            phi=float(p["phi"]), w_d=float(p["w_d"]), mu=float(p.get("mu", 1.0)),
+            phi=float(p["phi"]), w_d=float(p["w_d"]), mu=float(p.get("mu", cls.mu)),
             d=float(p.get("d", s.d)),
             St=float(p["St"]) if "St" in p else None, G=float(p["G"]) if "G" in p else None,
-            Ad_w=float(p.get("Ad_w", 0.0)), Ad_p=float(p.get("Ad_p", 0.0)),
+            Ad_w=float(p.get("Ad_w", cls.Ad_w)), Ad_p=float(p.get("Ad_p", cls.Ad_p)),
             A132=float(p["A132"]) if "A132" in p else None,
             A131=float(p["A131"]) if "A131" in p else None,
             resolution=int(s.resolution), h_d=float(s.h_d), l_d=float(s.l_d),
@@ -247,13 +247,11 @@ class Scene:
             tau=float(s.tau), collision=str(s.collision), precision=str(s.precision),
             stop_D=float(s.stop_D), fidelity=str(s.fidelity),
             hydrodynamic_radius=str(getattr(s, "hydrodynamic_radius", "nominal")),
-            dlvo=_dlvo.DLVOConstants(kappa=s.dlvo.kappa, permittivity=s.dlvo.permittivity,
-                                     psi=s.dlvo.psi, sigma=s.dlvo.sigma, cutoff=s.dlvo.cutoff,
-                                     ramp=s.dlvo.inner_ramp),
+            dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
             restitution=float(s.dem.restitution))
         if kw["St"] is None and kw["G"] is None:
-            kw["St"] = 0.1
+            kw["St"] = cls.St
         kw.update(options)
         return cls(**kw)
 
@@ -274,12 +272,12 @@ class Scene:
             resolution=self.resolution, d=self.d, rho_f=self.rho_f, nu=self.nu, tau=self.tau,
             density_ratio=self.density_ratio, stop_D=self.stop_D,
             dlvo=SimpleNamespace(kappa=c.kappa, permittivity=c.permittivity, psi=c.psi,
-                                 sigma=c.sigma, cutoff=c.cutoff, inner_ramp=c.ramp),
+                                 sigma=c.sigma, cutoff=c.cutoff, inner_ramp=c.inner_ramp),
             dem=SimpleNamespace(youngs_modulus=self.youngs_modulus, poisson=self.poisson,
                                 restitution=self.restitution))
 
     def material(self) -> Material:
-        return Material(youngs=self.youngs_modulus, poisson=self.poisson,
+        return Material(youngs_modulus=self.youngs_modulus, poisson=self.poisson,
                         restitution=self.restitution, friction=self.mu,
                         density=self.density_ratio * self.rho_f)
 

@@ -13,6 +13,8 @@ import numpy as np
 from solver import dlvo
 from solver.dem import DEM, DEMParams, Geometry, Material, hertz_contact_time, make_state
 from solver.dem.cells import find_pairs, find_pairs_brute
+from solver.dem.sphere import sphere_mass, sphere_volume
+from solver.trial.derive import lattice_time_step
 from solver.dem.substep import choose_n_sub, paper_n_sub
 from .registry import Record as _Record, register
 
@@ -48,10 +50,9 @@ RHO_RATIO = 3.5
 SIGMA = dlvo.SIGMA
 
 
-def lbm_dt(d=D, resolution=10, nu_lu=1.0 / 6.0, nu=NU):
-    """LBM time step δt = ν* δx²/ν (s) of the scene."""
-    dx = d / resolution
-    return nu_lu * dx * dx / nu
+def lbm_dt(d=D, resolution=10, nu=NU, tau=1.0):
+    """LBM time step δt = ν* δx²/ν (s) of the scene (:func:`solver.trial.derive.lattice_time_step`)."""
+    return lattice_time_step(d, resolution, nu, tau)
 
 
 def stokes_coeff(d=D, rho_f=RHO_F, nu=NU):
@@ -95,7 +96,7 @@ def equilibrium_zeta(hamaker=2e-21, ratio=1.22, d=D):
     fa = dlvo.max_adhesion_force("pair", hamaker, d)
     zmin = dlvo.zeta_of_max_adhesion("pair", hamaker, d)
     g = lambda z: dlvo.force("pair", z, hamaker, d) + fa / ratio
-    lo = dlvo.RAMP * SIGMA
+    lo = dlvo.INNER_RAMP * SIGMA
     return brentq(g, lo * (1 + 1e-9), zmin)
 
 
@@ -268,7 +269,7 @@ def coulomb(mu=0.5, tolerance=0.01) -> list[Record]:
     k_t = 8.0 * mat.g_eff * math.sqrt(r * delta)
     p = 0.9 * mu * f_normal
     bound = 2 * p / k_t
-    z_free = 0.5 * p / (RHO_RATIO * RHO_F * math.pi * D ** 3 / 6) * 20e-6 ** 2
+    z_free = 0.5 * p / sphere_mass(RHO_RATIO * RHO_F, D / 2) * 20e-6 ** 2
     out.append(Record("coulomb_stick", "dem", abs(dz), bound, bound, "m (bound 2P/k_t)",
                       abs(dz) <= bound, {"F_t_N": ft, "F_n_N": fn, "slip_m_s": slip,
                                          "free_slide_displacement_m": z_free}))
@@ -411,7 +412,7 @@ def random_packing(n, phi=0.45, d=D, seed=0, aspect=(2.0, 15.0, 20.0), polydispe
     (x_hi, h, l) of the given aspect; returns (pos, radius, x_hi, h, l). Dense on purpose."""
     rng = np.random.default_rng(seed)
     r = 0.5 * d * (1 + polydisperse * (rng.random(n) - 0.5))
-    vol = np.sum(4 / 3 * np.pi * r ** 3) / phi
+    vol = np.sum(sphere_volume(r)) / phi
     s = (vol / np.prod(aspect)) ** (1 / 3)
     x_hi, h, l = (a * s for a in aspect)
     pos = rng.random((n, 3)) * np.array([x_hi, h, l])
@@ -468,7 +469,7 @@ def hard_case_run(n_sub, pull=0.0, push=0.0, hamaker=HARD_HAMAKER, n_lbm=100_000
     f_ext = (pull - push) * fa
     if pull > 0:
         ze = brentq(lambda z: dlvo.force("wall", z, hamaker, d) + pull * fa,
-                    dlvo.RAMP * SIGMA * (1 + 1e-9), zmin)
+                    dlvo.INNER_RAMP * SIGMA * (1 + 1e-9), zmin)
         z0 = ze * (1 + 1e-4)
     else:
         ze = float("nan")

@@ -23,6 +23,9 @@ from solver.errors import ParameterError
 from solver.verification.registry import Record, register
 from solver.lbm.fluid import Fluid, check_mach, check_tau
 from solver.lbm.geometry import flat_channel
+from solver.coupling import mapping
+from solver.dem.sphere import sphere_volume
+from solver.lbm.lattice import viscosity_from_tau
 from solver.lbm.psm import sphere_fields
 
 #: Zick & Homsy (1982) J. Fluid Mech. 115, 13, table 2: simple cubic array, K(c)
@@ -46,7 +49,7 @@ def _run_to_steady(fl, probe, chunk=500, rtol=1e-9, max_steps=400_000):
 
 def _channel(width, tau, collision, G, ny=3, nz=4, dtype=np.float64):
     check_tau(tau)
-    nu = (tau - 0.5) / 3.0
+    nu = viscosity_from_tau(tau)
     check_mach(G * width ** 2 / (8.0 * nu), "body_force")
     s = flat_channel(int(width), ny, nz)
     return Fluid(s.shape, tau, collision=collision, body_force=G, solid=s, dtype=dtype)
@@ -111,7 +114,7 @@ def hydrodynamic_radius(K: float, c: float, a: float, L: int, reference: float) 
     s = reference / _k_series_sc(c)
 
     def g(ah):
-        return s * _k_series_sc(4.0 / 3.0 * math.pi * ah ** 3 / L ** 3) * ah / a - K
+        return s * _k_series_sc(sphere_volume(ah) / L ** 3) * ah / a - K
 
     lo, hi = 0.5 * a, 1.2 * a
     if g(lo) * g(hi) > 0:
@@ -131,6 +134,20 @@ def sphere_array_box(c: float, resolution: float) -> tuple[int, float]:
     d = float(resolution)
     L = int(round(d * (math.pi / (6.0 * c)) ** (1.0 / 3.0)))
     return L, 0.5 * L * (6.0 * c / math.pi) ** (1.0 / 3.0)
+
+
+def mapped_sphere_fields(L: int, a: float, tau: float, subsample: int = 0):
+    """(ε, B, u_s) of one resting sphere of radius ``a`` at the centre of the periodic L³ box,
+    built by the coupling's own mapping and scatter (:mod:`solver.coupling.mapping`, the code a
+    trial runs): ``subsample`` 0 is the linear ε, n > 0 the n³ sub-sampled one. Lattice units."""
+    grid = mapping.NodeGrid(L, L, L)
+    method, n_sub = ("exact", int(subsample)) if subsample else ("linear", 8)
+    nmap = mapping.build_node_map([(L / 2, L / 2, L / 2)], a, grid, method=method, n_sub=n_sub)
+    B = np.zeros(grid.shape)
+    us = np.zeros((3,) + grid.shape)
+    coupler = mapping.Coupler(grid, tau)
+    coupler.scatter(nmap, np.zeros((1, 3)), np.zeros((1, 3)), B, us)
+    return coupler.solid_fraction(), B, us
 
 
 def sphere_array_fluid(c: float, resolution: float, tau: float = 1.0, collision: str = "bgk",
@@ -212,7 +229,7 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
         if reference is None:
             raise ParameterError("c", f"no Zick & Homsy value for c = {c}; pass reference=")
     L, a = sphere_array_box(c, resolution)
-    nu = (tau - 0.5) / 3.0
+    nu = viscosity_from_tau(tau)
     # velocity scale: U ≈ G L³ /(6π ν a K); keep it tiny (Stokes flow, Re ≪ 1)
     G = 1e-6
     check_mach(G * L ** 3 / (6 * math.pi * nu * a * reference), "body_force")
@@ -226,8 +243,8 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
                                           "tau and collision")
     t_start = fl.time
     a_map = a + float(radius_offset)
-    eps, B, us = sphere_fields((L, L, L), [(L / 2, L / 2, L / 2)], a_map, tau, subsample=subsample)
-    fl.set_psm(eps=eps, us=us)
+    eps, B, us = mapped_sphere_fields(L, a_map, tau, subsample)
+    fl.set_psm(B=B, us=us)
     w = 1.0 - eps
     hist = []
 
@@ -450,11 +467,11 @@ def moving_sphere_force(resolution: int = 8, L: int = 16, speed: float = 0.01,
     v = speed * n
     shape = (L, L, L)
     a = resolution / 2.0
-    c = (4 / 3) * math.pi * a ** 3 / L ** 3
+    c = float(sphere_volume(a)) / L ** 3
     # K(c) by interpolation in the Zick & Homsy table (only to size G)
     cs = sorted(ZICK_HOMSY_SC)
     K = float(np.interp(c, cs, [ZICK_HOMSY_SC[x] for x in cs]))
-    nu = (tau - 0.5) / 3.0
+    nu = viscosity_from_tau(tau)
     G = 6 * math.pi * nu * a * K * speed / L ** 3
     fl = Fluid(shape, tau, collision="bgk", psm=True, body_force=G * n)
     pos = np.array([L / 2, L / 2, L / 2], float)

@@ -23,6 +23,7 @@ import numpy as np
 from .lbm import ZICK_HOMSY_SC, _run_to_steady, hydrodynamic_radius, sphere_array_box, sphere_drag
 from .registry import Record, register
 from solver.lbm.psm import sphere_fields
+from solver.lbm.lattice import viscosity_from_tau
 
 CROSSCHECK_TOL = 0.01     # relative, K_ours/K_lbmpy − 1
 
@@ -99,7 +100,7 @@ def lbmpy_sphere_drag(c: float, resolution: float, tau: float = 1.0, rtol_steady
     U = _run_to_steady(box, lambda: float((w * box.fields()[1][2]).mean()), chunk=100,
                        rtol=rtol_steady, max_steps=max_steps)
     rho, _ = box.fields()
-    mu = (tau - 0.5) / 3.0 * float(rho.mean())
+    mu = viscosity_from_tau(tau) * float(rho.mean())
     K = G * L ** 3 / (6 * math.pi * mu * a * U)
     ref = ZICK_HOMSY_SC[c]
     ah = hydrodynamic_radius(K, c, a, L, ref)

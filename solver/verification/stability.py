@@ -43,6 +43,8 @@ from solver.trial.injection import inject, region_solid_fraction, PHI_CAP
 from solver.coupling.units import LatticeUnits
 from solver.dem import DEMParams, Material, make_state
 from solver.dem.substep import choose_n_sub
+from solver.dem.sphere import sphere_mass, sphere_volume
+from solver.trial.derive import lattice_time_step
 from solver.errors import ParameterError
 from .registry import Record as _Record, register
 
@@ -219,7 +221,7 @@ def _place_in_primary_minimum(trial: Trial, n_per_wall: int):
 
 def _dlvo_kw(c):
     return {"kappa": c.kappa, "permittivity": c.permittivity, "psi": c.psi, "sigma": c.sigma,
-            "cutoff": c.cutoff, "ramp": c.ramp}
+            "cutoff": c.cutoff, "inner_ramp": c.inner_ramp}
 
 
 @register(GROUP, quick=False)
@@ -394,7 +396,7 @@ def _two_sphere_box(y0, dy_nodes, shape, resolution, d, v_app, hamaker_pair, n_s
     (wrapped into [0, h)), in a periodic fluid box at rest; returns the trajectory (y relative
     separation, minimum image) and the diagnostics."""
     dx = d / resolution
-    units = LatticeUnits(dx, (1.0 / 6.0) * dx * dx / 1e-6, 1000.0)
+    units = LatticeUnits(dx, lattice_time_step(d, resolution, 1e-6, 1.0), 1000.0)
     nx, ny, nz = shape
     h = ny * dx
     R = d / 2
@@ -445,8 +447,8 @@ def periodic_y_contact(resolution=5, shape=(15, 15, 15), v_app=0.02, A131=10e-21
     dx = d / resolution
     mat = Material()
     v = 2 * v_app
-    tc = min(1e9, 2.868 * ((0.25 * 3.5e3 * math.pi * d ** 3 / 6) ** 2 / (0.25 * d * mat.y_eff ** 2 * v)) ** 0.2)
-    dt = (1.0 / 6.0) * dx * dx / 1e-6
+    tc = min(1e9, 2.868 * ((0.25 * sphere_mass(3.5e3, d / 2)) ** 2 / (0.25 * d * mat.y_eff ** 2 * v)) ** 0.2)
+    dt = lattice_time_step(d, resolution, 1e-6, 1.0)
     n_sub, reason = choose_n_sub(0.0, dt, d, v, hamaker_pair=A131, material=mat)
     t0 = time.perf_counter()
     ny = shape[1]
@@ -488,7 +490,7 @@ def outlet_contact(resolution=5, shape=(15, 15, 20), v=0.02, overlap_d=0.004, A1
     Reduced: d/δx = 5, box 3 × 3 × 4 d; full: the same event at the paper cell's outlet."""
     from solver.dem.state import EMPTY
     dx = d / resolution
-    units = LatticeUnits(dx, (1.0 / 6.0) * dx * dx / 1e-6, 1000.0)
+    units = LatticeUnits(dx, lattice_time_step(d, resolution, 1e-6, 1.0), 1000.0)
     nx, ny, nz = shape
     l = nz * dx
     R = d / 2
@@ -544,7 +546,7 @@ def _probe_nearly_full(sc: Scene, phi, seed, n_holes=1):
     free space scattered), and call ``inject`` again with its default attempt bound."""
     reg = _paper_region(sc)
     R = 0.5 * sc.d
-    vp = (4.0 / 3.0) * math.pi * R ** 3
+    vp = float(sphere_volume(R))
     rng = np.random.default_rng(seed)
     full = inject(np.zeros((0, 3)), R, reg, phi, rng)
     keep = np.ones(full.n_inserted, dtype=bool)
