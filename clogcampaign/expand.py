@@ -28,7 +28,10 @@ class Point:
 
 
 @dataclass(frozen=True)
-class Trial:
+class PlannedTrial:
+    """One Bernoulli trial of the campaign as planned: its point, index, identity and seed (the
+    solver's running trial is ``solver.trial.run.Trial``)."""
+
     point: Point
     trial: int            # index 0..trials-1
     trial_id: str         # content hash (hex)
@@ -106,14 +109,14 @@ def seed_key(spec: CampaignSpec, point: Point, trial: int, trial_id: str) -> str
     return trial_id
 
 
-def trials(spec: CampaignSpec) -> list[Trial]:
+def trials(spec: CampaignSpec) -> list[PlannedTrial]:
     """Every trial of the campaign, point-major."""
     out = []
     for p in points(spec):
         for t in range(spec.trials):
             tid = trial_identity(spec, p, t)
             seed = trial_seed(spec.seed, seed_key(spec, p, t, tid))
-            out.append(Trial(point=p, trial=t, trial_id=tid, seed=seed))
+            out.append(PlannedTrial(point=p, trial=t, trial_id=tid, seed=seed))
     return out
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from .provenance import code_version
-from .expand import Trial, trials as expand_trials
+from .expand import PlannedTrial, trials as expand_trials
 from .models import get_model
 from .spec import CampaignSpec, parse_campaign
 from .store import CLAIM_REFRESH_S, Store, runner_identity
@@ -207,7 +207,7 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
     try:
         while queue or in_flight:
             while queue and len(in_flight) < depth:
-                t: Trial = queue.pop(0)
+                t: PlannedTrial = queue.pop(0)
                 if store.taken(t.trial_id, owner):
                     summary.skipped_claimed += 1
                     continue

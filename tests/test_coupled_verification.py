@@ -54,7 +54,9 @@ def test_registry_coupled_group():
         assert names.get(base + "_fine") is False
     for base in ("figure3a", "figure3b", "figure4", "figure5"):
         assert names.get(base + "_quick") is True
-    assert names.get("figure11_quick") is False  # two ~10 s runs: full set only
+    assert names.get("figure11_bracket") is False  # two ~10 s runs: full set only
+    # a name ending in _quick is a promise: every such case is in the quick set
+    assert all(quick for name, quick in names.items() if name.endswith("_quick"))
 
 
 def test_lbm_parameters_pass_through():
@@ -169,7 +171,7 @@ def test_figure5_fine():
 
 @pytest.mark.slow
 def test_figure11_bracket():
-    r = C.figure11_quick()
+    r = C.figure11_bracket()
     assert r.passed, r.details
 
 

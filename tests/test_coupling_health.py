@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from solver.trial.health import (check_finite, check_mach, check_overlap, diagnose,
+from solver.trial.health import (check_finite, mach_problem, check_overlap, diagnose,
                                     lattice_mach, max_overlaps)
 
 R, H = 0.5, 15.0
@@ -26,11 +26,11 @@ def test_mach_both_layouts_and_nan():
     ma = math.sqrt(0.1 ** 2 + 0.05 ** 2) * math.sqrt(3)
     assert abs(lattice_mach(u) - ma) <= 1e-14 * ma
     assert abs(lattice_mach(np.moveaxis(u, 0, -1)) - ma) <= 1e-14 * ma
-    assert check_mach(u) is None
+    assert mach_problem(u) is None
     u[1, 0, 0, 0] = 0.2
-    assert "Mach" in check_mach(u)
+    assert "Mach" in mach_problem(u)
     u[1, 0, 0, 0] = np.nan
-    assert check_mach(u) is not None
+    assert mach_problem(u) is not None
 
 
 def test_overlap_pairs_across_periodic_y():

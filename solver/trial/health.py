@@ -44,7 +44,10 @@ def lattice_mach(u_lu) -> float:
     return math.sqrt(m) * math.sqrt(3.0)
 
 
-def check_mach(u_lu, limit: float = MACH_MAX) -> str | None:
+def mach_problem(u_lu, limit: float = MACH_MAX) -> str | None:
+    """'lattice Mach number … exceeds …' when the field's Ma is above ``limit`` (or NaN), else
+    None. A trial's health check; the up-front refusal of a target velocity is
+    :func:`solver.lbm.fluid.check_mach`, which raises."""
     ma = lattice_mach(u_lu)
     if not ma <= limit:
         return f"lattice Mach number {ma:.3g} exceeds {limit:g}"
@@ -115,7 +118,7 @@ def diagnose(*, arrays: dict | None = None, u_lu=None, pos=None, radius: float |
         if r:
             return r
     if u_lu is not None:
-        r = check_mach(u_lu)
+        r = mach_problem(u_lu)
         if r:
             return r
     if pos is not None:

@@ -485,7 +485,7 @@ class Trial:
         bad = _health.check_finite(fluid_velocity=u_lu)
         if bad:
             raise _Failed(bad)
-        bad = _health.check_mach(u_lu)
+        bad = _health.mach_problem(u_lu)
         if bad:
             raise _Failed("fluid " + bad)
         m = fl.total_mass()

@@ -974,9 +974,11 @@ def figure11_fine() -> list[Record]:
     return figure11_attachment()
 
 
+@register(GROUP, quick=False)
 def figure11_bracket(w_d=1.8, hamaker=8.4e-21, factor=3.0, horizon_visc=2.5, resolution=10,
                      h_d=2.0, l_d=3.0) -> Record:
-    """Quick check of the §3.4 set-up: at ⟨v⟩ = estimate/``factor`` the particle stays attached
+    """Short check of the §3.4 set-up (two runs, ≈ 20–30 s: in the full set, not the quick one):
+    at ⟨v⟩ = estimate/``factor`` the particle stays attached
     and at estimate·``factor`` it is detached (estimate from the figure 7 torque balance). Passed
     when both hold."""
     cell = AttachmentCell(w_d, D, resolution, h_d=h_d, l_d=l_d).develop()
@@ -989,10 +991,3 @@ def figure11_bracket(w_d=1.8, hamaker=8.4e-21, factor=3.0, horizon_visc=2.5, res
                   "1 = attached at v/3 and detached at 3v", bool(ok),
                   {"v_estimate_m_s": v_est, "low": {"detached": lo[0], **lo[1]},
                    "high": {"detached": hi[0], **hi[1]}, "w_d": w_d, "hamaker_J": hamaker})
-
-
-@register(GROUP, quick=False)
-def figure11_quick() -> Record:
-    """Short §3.4 check at w/d = 1.8, A132 = 8.4e-21 J, d = 5 µm: two runs (≈ 20–30 s, so not in
-    the quick set despite the name)."""
-    return figure11_bracket()
