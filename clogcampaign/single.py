@@ -49,7 +49,6 @@ def run_single(file, assignments, trial_index, vtk_dir=None, every=1000):
         raise CampaignError("--trial", f"must be < trials = {spec.trials}")
     point = select_point(spec, assignments)
     model = get_model(spec.model)
-    model.check(spec)
     tid = trial_identity(spec, point, trial_index)
     seed = trial_seed(spec.seed, tid)
     info = {"campaign": spec.name, "point": point.params, "trial": trial_index, "trial_id": tid, "seed": seed}

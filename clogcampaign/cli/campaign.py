@@ -70,7 +70,6 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
         no_progress):
     """Run (or resume) every pending trial of a campaign, then collect the dataset."""
     from ..collect import collect
-    from ..models import get_model
     from ..runner import run_campaign
     spec, text = load_campaign_file(file)
     if executor != "dask" and (scheduler or slurm):
@@ -91,8 +90,6 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
                 import dask_jobqueue  # noqa: F401
             except ImportError:
                 raise CampaignError("--slurm", "dask-jobqueue is not installed; pip install '.[dask]'") from None
-    model = get_model(spec.model)
-    model.check(spec)
     from ..plan import derive_all
     derive_all(spec)  # impossible parameters are refused before anything is written
     st = store_for(spec, store)

@@ -1,7 +1,8 @@
 """Trial models, looked up by the campaign's ``model`` key.
 
-A model turns (campaign spec, grid point, seed) into a trial outcome dict (see ``result.py``) and
-says which derived parameters a point has. ``lbm-dem`` is the physics (``solver.run_trial``);
+A model is a module with ``derive(spec, params)`` (the derived parameters of a grid point) and
+``run(spec, params, seed, checkpoint=None)`` (one trial's outcome record: for ``lbm-dem``
+:meth:`solver.trial.run.TrialResult.as_record`, the fields of docs/dataset.md). ``lbm-dem`` is the physics (``solver.run_trial``);
 ``synthetic-logistic`` is a clearly labelled statistical stand-in for planning and testing.
 """
 from __future__ import annotations

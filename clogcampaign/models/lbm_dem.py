@@ -1,28 +1,9 @@
-"""``lbm-dem``: the coupled LBM–DEM solver (``solver.run_trial``), DESIGN §5."""
+"""``lbm-dem``: the coupled LBM–DEM solver (``solver.run_trial``), docs/design.md §5."""
 from __future__ import annotations
 
 from ..errors import CampaignError
 
 NAME = "lbm-dem"
-
-
-def _solver():
-    try:
-        import solver
-        return solver.run_trial, solver.Scene
-    except (ImportError, AttributeError):
-        return None, None
-
-
-def available() -> bool:
-    return _solver()[0] is not None
-
-
-def check(spec) -> None:
-    """Refuse, before anything is written, a campaign the solver cannot run."""
-    if not available():
-        raise CampaignError("model", "lbm-dem: the coupled solver (solver.run_trial) is not available "
-                            "in this version yet; use model: synthetic-logistic for planning")
 
 
 def derive(spec, params: dict) -> dict:
@@ -36,8 +17,8 @@ def derive(spec, params: dict) -> dict:
 
 def build_scene(spec, params: dict):
     """The solver's Scene of one grid point; bad parameters become a one-line CampaignError."""
+    from solver import Scene
     from solver.errors import ParameterError
-    _, Scene = _solver()
     opts = {}
     if spec.scene.hydrodynamic_radius == "calibrated":
         from ..hydro_radius import radius_offset
@@ -51,8 +32,8 @@ def build_scene(spec, params: dict):
 
 
 def run(spec, params: dict, seed: int, checkpoint=None) -> dict:
+    from solver import run_trial
     from ..checkpointing import FileCheckpoint
-    run_trial, _ = _solver()
     scene = build_scene(spec, params)
     ckpt = FileCheckpoint(checkpoint) if checkpoint else None
     result = run_trial(scene, seed, checkpoint=ckpt)

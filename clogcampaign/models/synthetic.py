@@ -45,10 +45,6 @@ def derive(spec, params: dict) -> dict:
             "width_true": _value(s.width, params), "v_mean_si": _v_mean(spec, params)}
 
 
-def check(spec) -> None:
-    """Nothing to check beyond the schema."""
-
-
 def run(spec, params: dict, seed: int, checkpoint=None) -> dict:
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)

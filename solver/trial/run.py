@@ -92,13 +92,6 @@ def poiseuille_profile(x, width: float, v_mean: float):
     return np.where((x >= 0) & (x <= width), u, 0.0)
 
 
-def pressure_force_on_particle(G: float, radius):
-    """F = G V_p = G (4/3)π R³ along +z (N for G in Pa m⁻¹, R in m): the force of the driving
-    pressure gradient on a particle's volume (§2.1: the body force is "akin to a constant
-    pressure gradient G = dP/dz")."""
-    return G * (4.0 / 3.0) * math.pi * np.asarray(radius, dtype=np.float64) ** 3
-
-
 # ---------------------------------------------------------------------------------------------
 # Scene
 # ---------------------------------------------------------------------------------------------
