@@ -87,7 +87,7 @@ def test_bad_input_geometry():
 
 
 # ---------------------------------------------------------------- numpy reference
-def _ref_step(f, solid, B, us, F, omp, omm, superpose=False):
+def _ref_step(f, solid, B, us, F, omega_plus, omega_minus, superpose=False):
     """Plain two-lattice collide + pull-stream with halfway bounce-back (numpy, float64)."""
     rho = f.sum(0)
     j = np.einsum("ia,i...->a...", C.astype(float), f)
@@ -100,14 +100,14 @@ def _ref_step(f, solid, B, us, F, omp, omm, superpose=False):
 
     feq = feq_of(u)
     fo, eo = f[OPP], feq[OPP]
-    om = -omp * 0.5 * ((f + fo) - (feq + eo)) - omm * 0.5 * ((f - fo) - (feq - eo))
+    om = -omega_plus * 0.5 * ((f + fo) - (feq + eo)) - omega_minus * 0.5 * ((f - fo) - (feq - eo))
     cu = np.einsum("ia,a...->i...", C.astype(float), u)
     cf = (C.astype(float) @ F)[:, None, None, None]
     uf = np.einsum("a,a...->...", F, u)
-    S = W[:, None, None, None] * ((1 - omp / 2) * (9 * cu * cf - 3 * uf) + (1 - omm / 2) * 3 * cf)
+    S = W[:, None, None, None] * ((1 - omega_plus / 2) * (9 * cu * cf - 3 * uf) + (1 - omega_minus / 2) * 3 * cf)
     feqs = feq_of(us)
     if superpose:
-        Os = feqs - f + (1 - omp) * (f - feq)
+        Os = feqs - f + (1 - omega_plus) * (f - feq)
     else:
         Os = fo - eo + feqs - f
     post = f + (1 - B) * (om + S) + B * Os
@@ -138,7 +138,7 @@ def test_aa_kernel_matches_reference(collision, superpose, dtype):
     fl.set_psm(eps=eps, us=us)
     u0 = 0.02 * rng.standard_normal((3,) + shape)
     fl.initialise(1.0 + 0.01 * rng.standard_normal(shape), u0)
-    f = np.array([fl.f[i].astype(np.float64) + fl.wsh * W[i] for i in range(Q)])
+    f = np.array([fl.f[i].astype(np.float64) + fl.weight_shift * W[i] for i in range(Q)])
     fluid = solid == 0
     for n in range(5):
         f, force = _ref_step(f, solid, fl.B, fl.us, F, fl.omega_plus, fl.omega_minus, superpose)
@@ -185,7 +185,7 @@ def test_fused_psm_node_equals_operator_composition(superpose):
     from solver.lbm.forcing import guo_source
     from solver.lbm.psm_node import psm_nebb, psm_superposition, momentum_of
     rng = np.random.default_rng(3)
-    omp, omm = 1 / 0.8, 1 / trt_tau_minus(0.8)
+    omega_plus, omega_minus = 1 / 0.8, 1 / trt_tau_minus(0.8)
     F = np.array([1e-5, -2e-5, 3e-5])
     for _ in range(5):
         f = W * (1.0 + 0.02 * rng.standard_normal(Q)) + 0.01 * W * (C @ rng.standard_normal(3))
@@ -193,19 +193,19 @@ def test_fused_psm_node_equals_operator_composition(superpose):
         rho, jx, jy, jz = moments(tuple(f))
         u = (np.array([jx, jy, jz]) + 0.5 * F) / rho
         feq = equilibrium(rho, *u)
-        o = np.array(collide_trt(tuple(f), feq, omp, omm))
-        s = np.array(guo_source(*u, *F, omp, omm))
+        o = np.array(collide_trt(tuple(f), feq, omega_plus, omega_minus))
+        s = np.array(guo_source(*u, *F, omega_plus, omega_minus))
         feqs = equilibrium(rho, *us)
-        q = psm_superposition(tuple(f), feq, feqs, omp) if superpose else psm_nebb(tuple(f), feq, feqs)
+        q = psm_superposition(tuple(f), feq, feqs, omega_plus) if superpose else psm_nebb(tuple(f), feq, feqs)
         ref = f + (1 - b) * (o + s) + b * np.array(q)
         fref = -b * np.array(momentum_of(q))
-        for dt, wsh, tol in ((np.float64, 0.0, 1e-15), (np.float32, 1.0, 2e-8)):
+        for dt, weight_shift, tol in ((np.float64, 0.0, 1e-15), (np.float32, 1.0, 2e-8)):
             T = np.dtype(dt).type
-            st = tuple(T(v) for v in f - wsh * W)
-            out = kernels.node_psm(st, *(T(v) for v in F), T(omp), T(omm), b, *us, superpose, T(wsh))
+            st = tuple(T(v) for v in f - weight_shift * W)
+            out = kernels.node_psm(st, *(T(v) for v in F), T(omega_plus), T(omega_minus), b, *us, superpose, T(weight_shift))
             # computed in the storage type: float32 results are exact float32 values
             assert all(float(T(v)) == v for v in out[:Q])
-            post = np.array(out[:Q], dtype=np.float64) + wsh * W
+            post = np.array(out[:Q], dtype=np.float64) + weight_shift * W
             assert np.abs(post - ref).max() < tol, (dt, np.abs(post - ref).max())
             assert np.abs(np.array(out[Q:], dtype=np.float64) - fref).max() < tol * 10, dt
 

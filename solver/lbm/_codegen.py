@@ -112,23 +112,23 @@ def gen_collision():
     m.append("    return rho, jx, jy, jz")
     # TRT collision increments
     t = ["    " + ", ".join(FS) + " = f", "    " + ", ".join(f"e{i}" for i in range(Q)) + " = feq",
-         "    o0 = -omp * (f0 - e0)"]
+         "    o0 = -omega_plus * (f0 - e0)"]
     for i in range(1, Q, 2):
         j = OPP[i]
-        t.append(f"    sp = omp * 0.5 * ((f{i} + f{j}) - (e{i} + e{j}))")
-        t.append(f"    sm = omm * 0.5 * ((f{i} - f{j}) - (e{i} - e{j}))")
+        t.append(f"    sp = omega_plus * 0.5 * ((f{i} + f{j}) - (e{i} + e{j}))")
+        t.append(f"    sm = omega_minus * 0.5 * ((f{i} - f{j}) - (e{i} - e{j}))")
         t.append(f"    o{i} = -sp - sm")
         t.append(f"    o{j} = -sp + sm")
     t.append("    return " + _tuple([f"o{i}" for i in range(Q)]))
-    t = _typed(t, "omp")
+    t = _typed(t, "omega_plus")
     # fused TRT + Guo, pair-wise (fewer flops: the equilibrium is never formed per direction)
     g = ["    " + ", ".join(FS) + " = f",
          "    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)",
          "    uf = ux * Fx + uy * Fy + uz * Fz",
-         "    ap = 1.0 - 0.5 * omp",
-         "    am = 1.0 - 0.5 * omm",
+         "    ap = 1.0 - 0.5 * omega_plus",
+         "    am = 1.0 - 0.5 * omega_minus",
          "    r0 = rs - rho * u2",
-         "    q0 = f0 - omp * (f0 - W0 * r0) - 3.0 * W0 * ap * uf"]
+         "    q0 = f0 - omega_plus * (f0 - W0 * r0) - 3.0 * W0 * ap * uf"]
     for i in range(1, Q, 2):
         j = OPP[i]
         w = _w(i)
@@ -136,8 +136,8 @@ def gen_collision():
         g.append(f"    cf = {_cu(i, 'Fx', 'Fy', 'Fz')}")
         g.append(f"    ep = {w} * (r0 + rho * 4.5 * cu * cu)")
         g.append(f"    em = {w} * rho * 3.0 * cu")
-        g.append(f"    dp = omp * (0.5 * (f{i} + f{j}) - ep) - {w} * ap * (9.0 * cu * cf - 3.0 * uf)")
-        g.append(f"    dm = omm * (0.5 * (f{i} - f{j}) - em) - {w} * am * 3.0 * cf")
+        g.append(f"    dp = omega_plus * (0.5 * (f{i} + f{j}) - ep) - {w} * ap * (9.0 * cu * cf - 3.0 * uf)")
+        g.append(f"    dm = omega_minus * (0.5 * (f{i} - f{j}) - em) - {w} * am * 3.0 * cf")
         g.append(f"    q{i} = f{i} - dp - dm")
         g.append(f"    q{j} = f{j} - dp + dm")
     g.append("    return " + _tuple([f"q{i}" for i in range(Q)]))
@@ -161,13 +161,13 @@ def moments(f):
 
 
 @njit(cache=True)
-def collide_trt(f, feq, omp, omm):
-    """19-tuple of TRT collision increments Ω_i (BGK when ``omm == omp``); lattice units."""
+def collide_trt(f, feq, omega_plus, omega_minus):
+    """19-tuple of TRT collision increments Ω_i (BGK when ``omega_minus == omega_plus``); lattice units."""
 ''' + "\n".join(t) + '''
 
 
 @njit(cache=True)
-def trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm):
+def trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus):
     """Post-collision 19-tuple f + Ω_TRT + S_Guo, evaluated pair-wise (i, ī).
 
     Same result as f + collide_trt(f, equilibrium(ρ, u)) + guo_source(u, F) (Ginzburg et al.
@@ -181,8 +181,8 @@ def trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm):
 
 def gen_forcing():
     b = ["    uf = ux * Fx + uy * Fy + uz * Fz",
-         "    ap = 1.0 - 0.5 * omp",
-         "    am = 1.0 - 0.5 * omm",
+         "    ap = 1.0 - 0.5 * omega_plus",
+         "    am = 1.0 - 0.5 * omega_minus",
          "    s0 = -3.0 * W0 * ap * uf"]
     for i in range(1, Q):
         b.append(f"    cu = {_cu(i)}")
@@ -203,8 +203,8 @@ from solver.lbm._typed import consts
 
 
 @njit(cache=True)
-def guo_source(ux, uy, uz, Fx, Fy, Fz, omp, omm):
-    """19-tuple of the Guo forcing source S_i (lattice units), TRT-split (BGK when omm == omp)."""
+def guo_source(ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus):
+    """19-tuple of the Guo forcing source S_i (lattice units), TRT-split (BGK when omega_minus == omega_plus)."""
 ''' + "\n".join(b) + "\n"
 
 
@@ -219,11 +219,11 @@ def gen_psm_node():
     s = ["    " + ", ".join(FS) + " = f",
          "    " + ", ".join(f"e{i}" for i in range(Q)) + " = feq",
          "    " + ", ".join(f"s{i}" for i in range(Q)) + " = feqs",
-         "    a = 1.0 - omp"]
+         "    a = 1.0 - omega_plus"]
     for i in range(Q):
         s.append(f"    q{i} = (s{i} - f{i}) + a * (f{i} - e{i})")
     s.append("    return " + _tuple([f"q{i}" for i in range(Q)]))
-    s = _typed(s, "omp")
+    s = _typed(s, "omega_plus")
     mom = []
     for a, name in enumerate(("mx", "my", "mz")):
         plus = [f"q[{i}]" for i in range(Q) if C[i][a] == 1]
@@ -234,13 +234,13 @@ def gen_psm_node():
          "    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)",
          "    s2 = 1.5 * (usx * usx + usy * usy + usz * usz)",
          "    uf = ux * Fx + uy * Fy + uz * Fz",
-         "    ap = 1.0 - 0.5 * omp",
-         "    am = 1.0 - 0.5 * omm",
+         "    ap = 1.0 - 0.5 * omega_plus",
+         "    am = 1.0 - 0.5 * omega_minus",
          "    r0 = rs - rho * u2",
          "    rd = rho * (u2 - s2)",
          "    a = 1.0 - b",
-         "    d0 = omp * (f0 - W0 * r0) + 3.0 * W0 * ap * uf",
-         "    os0 = W0 * rd - ks * omp * (f0 - W0 * r0)",
+         "    d0 = omega_plus * (f0 - W0 * r0) + 3.0 * W0 * ap * uf",
+         "    os0 = W0 * rd - k_superpose * omega_plus * (f0 - W0 * r0)",
          "    q0 = f0 - a * d0 + b * os0"]
     acc = {0: [], 1: [], 2: []}
     for i in range(1, Q, 2):
@@ -254,11 +254,11 @@ def gen_psm_node():
         z.append(f"    es = {w} * rho * 3.0 * cs")
         z.append(f"    hp = 0.5 * (f{i} + f{j}) - ep")
         z.append(f"    hm = 0.5 * (f{i} - f{j}) - em")
-        z.append(f"    dp = omp * hp - {w} * ap * (9.0 * cu * cf - 3.0 * uf)")
-        z.append(f"    dm = omm * hm - {w} * am * 3.0 * cf")
-        z.append(f"    sg = {w} * (4.5 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp")
+        z.append(f"    dp = omega_plus * hp - {w} * ap * (9.0 * cu * cf - 3.0 * uf)")
+        z.append(f"    dm = omega_minus * hm - {w} * am * 3.0 * cf")
+        z.append(f"    sg = {w} * (4.5 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp")
         z.append(f"    al = em + es - (f{i} - f{j})")
-        z.append(f"    al = al + ks * ((es - em) - omp * hm - al)")
+        z.append(f"    al = al + k_superpose * ((es - em) - omega_plus * hm - al)")
         z.append(f"    q{i} = f{i} - a * (dp + dm) + b * (sg + al)")
         z.append(f"    q{j} = f{j} - a * (dp - dm) + b * (sg - al)")
         for ax, name in enumerate(("mx", "my", "mz")):
@@ -292,7 +292,7 @@ def psm_nebb(f, feq, feqs):
 
 
 @njit(cache=True)
-def psm_superposition(f, feq, feqs, omp):
+def psm_superposition(f, feq, feqs, omega_plus):
     """19-tuple Ω^s_i of the superposition solid operator (Noble & Torczynski 1998)."""
 ''' + "\n".join(s) + '''
 
@@ -304,11 +304,11 @@ def momentum_of(q):
 
 
 @njit(cache=True)
-def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, ks):
+def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz, k_superpose):
     """PSM node update f⁺ = f + (1 − B)[Ω + S] + B Ω^s and the force −B Σ_i Ω^s_i c_i, pair-wise.
 
     Noble & Torczynski (1998) with the TRT + Guo Ω + S of :func:`solver.lbm.collision.trt_guo_post`;
-    Ω^s = NEBB (``ks = 0``) or superposition (``ks = 1``), split into the parts even and odd in
+    Ω^s = NEBB (``k_superpose = 0``) or superposition (``k_superpose = 1``), split into the parts even and odd in
     c_i: with h^±_i = f^±_i − f^{eq±}_i and σ_i = f^{eq+}_i(u_s) − f^{eq+}_i(u) = w_i ρ[4.5((c_i·u_s)² −
     (c_i·u)²) − 1.5(u_s² − u²)], NEBB Ω^s_{i,ī} = σ_i ± (f^{eq−}_i(u) + f^{eq−}_i(u_s) − (f_i − f_ī)) and
     superposition Ω^s_{i,ī} = σ_i − ω⁺h^+_i ± (f^{eq−}_i(u_s) − f^{eq−}_i(u) − ω⁺h^−_i). Same value as
@@ -342,7 +342,7 @@ def _blocked(ind, load_expr, store_expr):
             out.append(f"{ind}f{i}_{u} = {load_expr(i, u)}")
     for u in range(UNROLL):
         tup = "(" + ", ".join(f"f{i}_{u}" for i in range(Q)) + ",)"
-        out.append(f"{ind}p_{u} = node_fluid({tup}, Fx, Fy, Fz, omp, omm, wsh)")
+        out.append(f"{ind}p_{u} = node_fluid({tup}, Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)")
     for i in range(Q):
         for u in range(UNROLL):
             out.append(f"{ind}{store_expr(i, u)} = p_{u}[{i}]")
@@ -354,21 +354,21 @@ def _psm_call(ind, tup, kx, lane=""):
     return "\n".join([
         f"{ind}b{lane} = B[x, y, {kx}]",
         f"{ind}if b{lane} > 0.0:",
-        f"{ind}    p{lane}, gx, gy, gz = node_psm({tup}, Fx, Fy, Fz, omp, omm, b{lane}, "
-        f"us[0, x, y, {kx}], us[1, x, y, {kx}], us[2, x, y, {kx}], superpose, wsh)",
+        f"{ind}    p{lane}, gx, gy, gz = node_psm({tup}, Fx, Fy, Fz, omega_plus, omega_minus, b{lane}, "
+        f"us[0, x, y, {kx}], us[1, x, y, {kx}], us[2, x, y, {kx}], superpose, weight_shift)",
         f"{ind}    fout[0, x, y, {kx}] = gx",
         f"{ind}    fout[1, x, y, {kx}] = gy",
         f"{ind}    fout[2, x, y, {kx}] = gz",
         f"{ind}else:",
-        f"{ind}    p{lane} = node_fluid({tup}, Fx, Fy, Fz, omp, omm, wsh)",
+        f"{ind}    p{lane} = node_fluid({tup}, Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)",
     ])
 
 
 def _psm_uncond(ind, tup, kx):
     """Lines computing p at a node known to have B > 0 (PSM run): no branch, vectorisable."""
     return "\n".join([
-        f"{ind}p, gx, gy, gz = node_psm({tup}, Fx, Fy, Fz, omp, omm, B[x, y, {kx}], "
-        f"us[0, x, y, {kx}], us[1, x, y, {kx}], us[2, x, y, {kx}], superpose, wsh)",
+        f"{ind}p, gx, gy, gz = node_psm({tup}, Fx, Fy, Fz, omega_plus, omega_minus, B[x, y, {kx}], "
+        f"us[0, x, y, {kx}], us[1, x, y, {kx}], us[2, x, y, {kx}], superpose, weight_shift)",
         f"{ind}fout[0, x, y, {kx}] = gx",
         f"{ind}fout[1, x, y, {kx}] = gy",
         f"{ind}fout[2, x, y, {kx}] = gz",
@@ -390,7 +390,7 @@ def _blocked_psm(ind, load_expr, store_expr, kexpr):
     out.append(f"{ind}else:")
     for u in range(UNROLL):
         tup = "(" + ", ".join(f"f{i}_{u}" for i in range(Q)) + ",)"
-        out.append(f"{ind}    p_{u} = node_fluid({tup}, Fx, Fy, Fz, omp, omm, wsh)")
+        out.append(f"{ind}    p_{u} = node_fluid({tup}, Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)")
     for i in range(Q):
         for u in range(UNROLL):
             out.append(f"{ind}{store_expr(i, u)} = p_{u}[{i}]")
@@ -403,7 +403,7 @@ def gen_kernels():
     add(HEADER + '''"""Fused stream–collide kernels (AA pattern, in place) for D3Q19 with Guo forcing and PSM.
 
 Storage: one 3-D array (nx, ny, nz) per population, passed as 19 separate arguments A0..A18
-(separate array arguments of a parfor are marked noalias, which lets LLVM vectorise), z innermost. Populations are stored as f_i − wsh·w_i (``wsh = 1`` for float32, 0 for float64).
+(separate array arguments of a parfor are marked noalias, which lets LLVM vectorise), z innermost. Populations are stored as f_i − weight_shift·w_i (``weight_shift = 1`` for float32, 0 for float64).
 
 AA pattern (Bailey et al. 2009, ICPP; Wittmann et al. 2013, Comput. Math. Appl. 65, 1046):
 * even step: at node n read f_i = A_i[n], collide, write f*_i to A_ī[n] (purely local);
@@ -450,27 +450,27 @@ UNROLL = %d
 
 
 @njit(cache=True)
-def node_fluid(f, Fx, Fy, Fz, omp, omm, wsh):
+def node_fluid(f, Fx, Fy, Fz, omega_plus, omega_minus, weight_shift):
     """Post-collision 19-tuple f* = f + Ω(f) + S at a pure fluid node (TRT/BGK + Guo).
 
-    f in the shifted storage f_i − wsh·w_i; the result in the same storage and float type.
+    f in the shifted storage f_i − weight_shift·w_i; the result in the same storage and float type.
     """
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(f[0])
     rs, jx, jy, jz = moments(f)
-    rho = rs + wsh
+    rho = rs + weight_shift
     inv = one / rho
     ux = (jx + half * Fx) * inv
     uy = (jy + half * Fy) * inv
     uz = (jz + half * Fz) * inv
-    return trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm)
+    return trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus)
 
 
 @njit(cache=True)
-def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
+def node_psm(f, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz, superpose, weight_shift):
     """PSM node: f* = f + (1 − B)[Ω + S] + B Ω^s; returns the flat 22-tuple (f*_0..f*_18, force on
     the solid −B Σ Ω^s c) (flat: a tuple-valued variable in a parfor body defeats noalias).
 
-    f in the shifted storage f_i − wsh·w_i; B and u_s (float64 fields) are cast to its type.
+    f in the shifted storage f_i − weight_shift·w_i; B and u_s (float64 fields) are cast to its type.
     """
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(f[0])
     b = like(f[0], b)
@@ -478,13 +478,13 @@ def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
     usy = like(f[0], usy)
     usz = like(f[0], usz)
     rs, jx, jy, jz = moments(f)
-    rho = rs + wsh
+    rho = rs + weight_shift
     inv = one / rho
     ux = (jx + half * Fx) * inv
     uy = (jy + half * Fy) * inv
     uz = (jz + half * Fz) * inv
-    ks = one if superpose else one - one
-    return psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, ks)
+    k_superpose = one if superpose else one - one
+    return psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz, k_superpose)
 ''')
     # ---------------- even step
     views_own = "\n".join(f"        a{i} = A{i}[x, y]" for i in range(Q))
@@ -494,7 +494,7 @@ def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
     add('''
 
 @njit(cache=True, parallel=True)
-def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose, skipw):
+def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs, nruns, B, us, fout, omega_plus, omega_minus, Fx, Fy, Fz, weight_shift, superpose, skipw):
     """Even AA step (local collide, write swapped slots) over the whole lattice, in place."""
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):
@@ -512,7 +512,7 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
 ''' + _blocked("                ", lambda i, u: f"a{i}[kb + {u}]", lambda i, u: f"a{OPP[i]}[kb + {u}]") + '''
             for k in range(nb, nz):
 ''' + load_own.replace("            f", "                f") + '''
-                p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, wsh)
+                p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
 ''' + store_swap.replace("            a", "                a") + '''
         elif nruns[line] >= 0:
             for r in range(nruns[line]):
@@ -522,7 +522,7 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
                     for j in range(k1 - k0):
                         k = k0 + j
 ''' + load_own.replace("            f", "                        f") + '''
-                        p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, wsh)
+                        p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
 ''' + store_swap.replace("            a", "                        a") + '''
                 else:
                     for j in range(k1 - k0):
@@ -545,14 +545,14 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
 ''' + load_own.replace("            f", "                f") + '''
                 b = B[x, y, k]
                 if b > 0.0:
-                    p, gx, gy, gz = node_psm(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, b,
+                    p, gx, gy, gz = node_psm(''' + ftuple + ''', Fx, Fy, Fz, omega_plus, omega_minus, b,
                                              us[0, x, y, k], us[1, x, y, k], us[2, x, y, k],
-                                             superpose, wsh)
+                                             superpose, weight_shift)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omp, omm, wsh)
+                    p = node_fluid(''' + ftuple + ''', Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
 ''' + store_swap.replace("            a", "                a") + '''
 ''')
     # ---------------- odd step
@@ -572,7 +572,7 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
     def fast_body(ind, km, kp):
         lo = "\n".join(f"{ind}f{i} = s{i}[{kidx(-C[i][2], km, kp)}]" for i in range(Q))
         st = "\n".join(f"{ind}d{i}[{kidx(C[i][2], km, kp)}] = p[{i}]" for i in range(Q))
-        return lo + f"\n{ind}p = node_fluid({ftuple}, Fx, Fy, Fz, omp, omm, wsh)\n" + st
+        return lo + f"\n{ind}p = node_fluid({ftuple}, Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)\n" + st
 
     def fast_body_psm(ind, km, kp):
         lo = "\n".join(f"{ind}f{i} = s{i}[{kidx(-C[i][2], km, kp)}]" for i in range(Q))
@@ -593,13 +593,13 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
             out.append(f"{ind}f{i} = A{OPP[i]}[{sx}, {sy}, {sz}]")
         out.append(f"{ind}b = B[x, y, k]")
         out.append(f"{ind}if b > 0.0:")
-        out.append(f"{ind}    p, gx, gy, gz = node_psm({ftuple}, Fx, Fy, Fz, omp, omm, b, "
-                   f"us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)")
+        out.append(f"{ind}    p, gx, gy, gz = node_psm({ftuple}, Fx, Fy, Fz, omega_plus, omega_minus, b, "
+                   f"us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)")
         out.append(f"{ind}    fout[0, x, y, k] = gx")
         out.append(f"{ind}    fout[1, x, y, k] = gy")
         out.append(f"{ind}    fout[2, x, y, k] = gz")
         out.append(f"{ind}else:")
-        out.append(f"{ind}    p = node_fluid({ftuple}, Fx, Fy, Fz, omp, omm, wsh)")
+        out.append(f"{ind}    p = node_fluid({ftuple}, Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)")
         for i in range(Q):
             dx, dy, dz = (xyname(C[i][0], 0), xyname(C[i][1], 1), kidx(C[i][2], "km", "kp"))
             out.append(f"{ind}A{i}[{dx}, {dy}, {dz}] = p[{i}]")
@@ -608,7 +608,7 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
     add('''
 
 @njit(cache=True, parallel=True)
-def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose, skipw):
+def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs, nruns, B, us, fout, omega_plus, omega_minus, Fx, Fy, Fz, weight_shift, superpose, skipw):
     """Odd AA step (gather from neighbours, scatter to neighbours) over the lattice, in place."""
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):

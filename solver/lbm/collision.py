@@ -23,53 +23,53 @@ def moments(f):
 
 
 @njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def collide_trt(f, feq, omp, omm):
-    """19-tuple of TRT collision increments Ω_i (BGK when ``omm == omp``); lattice units."""
-    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(omp)
+def collide_trt(f, feq, omega_plus, omega_minus):
+    """19-tuple of TRT collision increments Ω_i (BGK when ``omega_minus == omega_plus``); lattice units."""
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(omega_plus)
     f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
     e0, e1, e2, e3, e4, e5, e6, e7, e8, e9, e10, e11, e12, e13, e14, e15, e16, e17, e18 = feq
-    o0 = -omp * (f0 - e0)
-    sp = omp * half * ((f1 + f2) - (e1 + e2))
-    sm = omm * half * ((f1 - f2) - (e1 - e2))
+    o0 = -omega_plus * (f0 - e0)
+    sp = omega_plus * half * ((f1 + f2) - (e1 + e2))
+    sm = omega_minus * half * ((f1 - f2) - (e1 - e2))
     o1 = -sp - sm
     o2 = -sp + sm
-    sp = omp * half * ((f3 + f4) - (e3 + e4))
-    sm = omm * half * ((f3 - f4) - (e3 - e4))
+    sp = omega_plus * half * ((f3 + f4) - (e3 + e4))
+    sm = omega_minus * half * ((f3 - f4) - (e3 - e4))
     o3 = -sp - sm
     o4 = -sp + sm
-    sp = omp * half * ((f5 + f6) - (e5 + e6))
-    sm = omm * half * ((f5 - f6) - (e5 - e6))
+    sp = omega_plus * half * ((f5 + f6) - (e5 + e6))
+    sm = omega_minus * half * ((f5 - f6) - (e5 - e6))
     o5 = -sp - sm
     o6 = -sp + sm
-    sp = omp * half * ((f7 + f8) - (e7 + e8))
-    sm = omm * half * ((f7 - f8) - (e7 - e8))
+    sp = omega_plus * half * ((f7 + f8) - (e7 + e8))
+    sm = omega_minus * half * ((f7 - f8) - (e7 - e8))
     o7 = -sp - sm
     o8 = -sp + sm
-    sp = omp * half * ((f9 + f10) - (e9 + e10))
-    sm = omm * half * ((f9 - f10) - (e9 - e10))
+    sp = omega_plus * half * ((f9 + f10) - (e9 + e10))
+    sm = omega_minus * half * ((f9 - f10) - (e9 - e10))
     o9 = -sp - sm
     o10 = -sp + sm
-    sp = omp * half * ((f11 + f12) - (e11 + e12))
-    sm = omm * half * ((f11 - f12) - (e11 - e12))
+    sp = omega_plus * half * ((f11 + f12) - (e11 + e12))
+    sm = omega_minus * half * ((f11 - f12) - (e11 - e12))
     o11 = -sp - sm
     o12 = -sp + sm
-    sp = omp * half * ((f13 + f14) - (e13 + e14))
-    sm = omm * half * ((f13 - f14) - (e13 - e14))
+    sp = omega_plus * half * ((f13 + f14) - (e13 + e14))
+    sm = omega_minus * half * ((f13 - f14) - (e13 - e14))
     o13 = -sp - sm
     o14 = -sp + sm
-    sp = omp * half * ((f15 + f16) - (e15 + e16))
-    sm = omm * half * ((f15 - f16) - (e15 - e16))
+    sp = omega_plus * half * ((f15 + f16) - (e15 + e16))
+    sm = omega_minus * half * ((f15 - f16) - (e15 - e16))
     o15 = -sp - sm
     o16 = -sp + sm
-    sp = omp * half * ((f17 + f18) - (e17 + e18))
-    sm = omm * half * ((f17 - f18) - (e17 - e18))
+    sp = omega_plus * half * ((f17 + f18) - (e17 + e18))
+    sm = omega_minus * half * ((f17 - f18) - (e17 - e18))
     o17 = -sp - sm
     o18 = -sp + sm
     return (o0, o1, o2, o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15, o16, o17, o18,)
 
 
 @njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm):
+def trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus):
     """Post-collision 19-tuple f + Ω_TRT + S_Guo, evaluated pair-wise (i, ī).
 
     Same result as f + collide_trt(f, equilibrium(ρ, u)) + guo_source(u, F) (Ginzburg et al.
@@ -82,80 +82,80 @@ def trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm):
     f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
     u2 = c15 * (ux * ux + uy * uy + uz * uz)
     uf = ux * Fx + uy * Fy + uz * Fz
-    ap = one - half * omp
-    am = one - half * omm
+    ap = one - half * omega_plus
+    am = one - half * omega_minus
     r0 = rs - rho * u2
-    q0 = f0 - omp * (f0 - W0 * r0) - c3 * W0 * ap * uf
+    q0 = f0 - omega_plus * (f0 - W0 * r0) - c3 * W0 * ap * uf
     cu = ux
     cf = Fx
     ep = W1 * (r0 + rho * c45 * cu * cu)
     em = W1 * rho * c3 * cu
-    dp = omp * (half * (f1 + f2) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f1 - f2) - em) - W1 * am * c3 * cf
+    dp = omega_plus * (half * (f1 + f2) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f1 - f2) - em) - W1 * am * c3 * cf
     q1 = f1 - dp - dm
     q2 = f2 - dp + dm
     cu = uy
     cf = Fy
     ep = W1 * (r0 + rho * c45 * cu * cu)
     em = W1 * rho * c3 * cu
-    dp = omp * (half * (f3 + f4) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f3 - f4) - em) - W1 * am * c3 * cf
+    dp = omega_plus * (half * (f3 + f4) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f3 - f4) - em) - W1 * am * c3 * cf
     q3 = f3 - dp - dm
     q4 = f4 - dp + dm
     cu = uz
     cf = Fz
     ep = W1 * (r0 + rho * c45 * cu * cu)
     em = W1 * rho * c3 * cu
-    dp = omp * (half * (f5 + f6) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f5 - f6) - em) - W1 * am * c3 * cf
+    dp = omega_plus * (half * (f5 + f6) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f5 - f6) - em) - W1 * am * c3 * cf
     q5 = f5 - dp - dm
     q6 = f6 - dp + dm
     cu = ux+uy
     cf = Fx+Fy
     ep = W2 * (r0 + rho * c45 * cu * cu)
     em = W2 * rho * c3 * cu
-    dp = omp * (half * (f7 + f8) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f7 - f8) - em) - W2 * am * c3 * cf
+    dp = omega_plus * (half * (f7 + f8) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f7 - f8) - em) - W2 * am * c3 * cf
     q7 = f7 - dp - dm
     q8 = f8 - dp + dm
     cu = ux-uy
     cf = Fx-Fy
     ep = W2 * (r0 + rho * c45 * cu * cu)
     em = W2 * rho * c3 * cu
-    dp = omp * (half * (f9 + f10) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f9 - f10) - em) - W2 * am * c3 * cf
+    dp = omega_plus * (half * (f9 + f10) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f9 - f10) - em) - W2 * am * c3 * cf
     q9 = f9 - dp - dm
     q10 = f10 - dp + dm
     cu = ux+uz
     cf = Fx+Fz
     ep = W2 * (r0 + rho * c45 * cu * cu)
     em = W2 * rho * c3 * cu
-    dp = omp * (half * (f11 + f12) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f11 - f12) - em) - W2 * am * c3 * cf
+    dp = omega_plus * (half * (f11 + f12) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f11 - f12) - em) - W2 * am * c3 * cf
     q11 = f11 - dp - dm
     q12 = f12 - dp + dm
     cu = ux-uz
     cf = Fx-Fz
     ep = W2 * (r0 + rho * c45 * cu * cu)
     em = W2 * rho * c3 * cu
-    dp = omp * (half * (f13 + f14) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f13 - f14) - em) - W2 * am * c3 * cf
+    dp = omega_plus * (half * (f13 + f14) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f13 - f14) - em) - W2 * am * c3 * cf
     q13 = f13 - dp - dm
     q14 = f14 - dp + dm
     cu = uy+uz
     cf = Fy+Fz
     ep = W2 * (r0 + rho * c45 * cu * cu)
     em = W2 * rho * c3 * cu
-    dp = omp * (half * (f15 + f16) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f15 - f16) - em) - W2 * am * c3 * cf
+    dp = omega_plus * (half * (f15 + f16) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f15 - f16) - em) - W2 * am * c3 * cf
     q15 = f15 - dp - dm
     q16 = f16 - dp + dm
     cu = uy-uz
     cf = Fy-Fz
     ep = W2 * (r0 + rho * c45 * cu * cu)
     em = W2 * rho * c3 * cu
-    dp = omp * (half * (f17 + f18) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * (half * (f17 - f18) - em) - W2 * am * c3 * cf
+    dp = omega_plus * (half * (f17 + f18) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f17 - f18) - em) - W2 * am * c3 * cf
     q17 = f17 - dp - dm
     q18 = f18 - dp + dm
     return (q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18,)

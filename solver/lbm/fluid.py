@@ -205,7 +205,7 @@ def _line_flags(solid, B, flags):
 
 
 @njit(cache=True, parallel=True)
-def _fields(F, solid, parity, Fx, Fy, Fz, wsh, rho_out, u_out):
+def _fields(F, solid, parity, Fx, Fy, Fz, weight_shift, rho_out, u_out):
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):
         x = line // ny
@@ -234,7 +234,7 @@ def _fields(F, solid, parity, Fx, Fy, Fz, wsh, rho_out, u_out):
                         v = F[i][x, y, k]
                     else:
                         v = F[_OPP[i]][xs, ys, ks]
-                v += wsh * _W[i]
+                v += weight_shift * _W[i]
                 r += v
                 jx += v * _C[i, 0]
                 jy += v * _C[i, 1]
@@ -252,7 +252,7 @@ _OPP = OPP.copy()
 
 
 @njit(cache=True)
-def _total_mass(F, solid, wsh):
+def _total_mass(F, solid, weight_shift):
     nx, ny, nz = solid.shape
     tot = 0.0
     for i in range(19):
@@ -261,12 +261,12 @@ def _total_mass(F, solid, wsh):
             for y in range(ny):
                 for k in range(nz):
                     if not solid[x, y, k]:
-                        tot += a[x, y, k] + wsh * _W[i]
+                        tot += a[x, y, k] + weight_shift * _W[i]
     return tot
 
 
 @njit(cache=True)
-def _wall_force(F, solid, wsh):
+def _wall_force(F, solid, weight_shift):
     """Momentum exchange on wall solid nodes, natural (even-parity) layout: Σ 2 f*_i c_i."""
     nx, ny, nz = solid.shape
     fx = 0.0
@@ -283,7 +283,7 @@ def _wall_force(F, solid, wsh):
                     kk = (k + _C[i, 2]) % nz
                     if solid[int(xx), int(yy), int(kk)]:
                         # f*_i(x) went into the wall and came back as f_ī(x), stored in A_ī[x]
-                        v = F[_OPP[i]][x, y, k] + wsh * _W[_OPP[i]]
+                        v = F[_OPP[i]][x, y, k] + weight_shift * _W[_OPP[i]]
                         fx += 2.0 * v * _C[i, 0]
                         fy += 2.0 * v * _C[i, 1]
                         fz += 2.0 * v * _C[i, 2]
@@ -323,7 +323,7 @@ class Fluid:
         self.omega_minus = self.omega_plus if collision == "bgk" else 1.0 / trt_tau_minus(self.tau, magic)
         self.body_force = bf
         self.dtype = dtype
-        self.wsh = 1.0 if dtype == np.float32 else 0.0
+        self.weight_shift = 1.0 if dtype == np.float32 else 0.0
         self.superposition = bool(superposition)
         self._buf, self._stride, self.f = _alloc_populations(shape, dtype)
         self.solid = np.zeros(shape, np.uint8) if solid is None else np.ascontiguousarray(solid, np.uint8)
@@ -362,7 +362,7 @@ class Fluid:
         for i in range(Q):
             cu = C[i, 0] * u[0] + C[i, 1] * u[1] + C[i, 2] * u[2]
             feq = W[i] * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)
-            self.f[i][...] = (feq - self.wsh * W[i]).astype(self.dtype)
+            self.f[i][...] = (feq - self.weight_shift * W[i]).astype(self.dtype)
         self.parity = 0
 
     def set_psm(self, eps=None, B=None, us=None):
@@ -399,7 +399,7 @@ class Fluid:
         T = self.dtype.type
         Fx, Fy, Fz = (T(v) for v in self.body_force)
         args = (*self.f, self.solid, self.flags, self.runs, self.nruns, self.B, self.us, self.force,
-                T(self.omega_plus), T(self.omega_minus), Fx, Fy, Fz, T(self.wsh), self.superposition,
+                T(self.omega_plus), T(self.omega_minus), Fx, Fy, Fz, T(self.weight_shift), self.superposition,
                 bool(self.skip_wall_nodes))
         links = self._ghost_solid.shape[0] > 0
         for _ in range(int(n)):
@@ -427,12 +427,12 @@ class Fluid:
         rho = np.empty(self.shape)
         u = np.empty((3,) + self.shape)
         Fx, Fy, Fz = (float(v) for v in self.body_force)
-        _fields(self.f, self.solid, self.parity, Fx, Fy, Fz, self.wsh, rho, u)
+        _fields(self.f, self.solid, self.parity, Fx, Fy, Fz, self.weight_shift, rho, u)
         return rho, u
 
     def total_mass(self) -> float:
         """Σ f_i over fluid nodes (lattice mass units), summed in float64."""
-        return _total_mass(self.f, self.solid, self.wsh)
+        return _total_mass(self.f, self.solid, self.weight_shift)
 
     def wall_force(self):
         """Hydrodynamic force on the wall solid nodes (momentum exchange, lattice units).
@@ -441,7 +441,7 @@ class Fluid:
         """
         if self.parity != 0:
             raise RuntimeError("wall_force needs parity 0 (call after an even number of steps)")
-        return np.array(_wall_force(self.f, self.solid, self.wsh))
+        return np.array(_wall_force(self.f, self.solid, self.weight_shift))
 
     def psm_force(self, mask=None):
         """Σ of the per-node PSM force density (over ``mask`` if given), lattice units."""

@@ -12,12 +12,12 @@ from solver.lbm._typed import consts
 
 
 @njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def guo_source(ux, uy, uz, Fx, Fy, Fz, omp, omm):
-    """19-tuple of the Guo forcing source S_i (lattice units), TRT-split (BGK when omm == omp)."""
+def guo_source(ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus):
+    """19-tuple of the Guo forcing source S_i (lattice units), TRT-split (BGK when omega_minus == omega_plus)."""
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(ux)
     uf = ux * Fx + uy * Fy + uz * Fz
-    ap = one - half * omp
-    am = one - half * omm
+    ap = one - half * omega_plus
+    am = one - half * omega_minus
     s0 = -c3 * W0 * ap * uf
     cu = ux
     cf = Fx

@@ -2,7 +2,7 @@
 """Fused stream–collide kernels (AA pattern, in place) for D3Q19 with Guo forcing and PSM.
 
 Storage: one 3-D array (nx, ny, nz) per population, passed as 19 separate arguments A0..A18
-(separate array arguments of a parfor are marked noalias, which lets LLVM vectorise), z innermost. Populations are stored as f_i − wsh·w_i (``wsh = 1`` for float32, 0 for float64).
+(separate array arguments of a parfor are marked noalias, which lets LLVM vectorise), z innermost. Populations are stored as f_i − weight_shift·w_i (``weight_shift = 1`` for float32, 0 for float64).
 
 AA pattern (Bailey et al. 2009, ICPP; Wittmann et al. 2013, Comput. Math. Appl. 65, 1046):
 * even step: at node n read f_i = A_i[n], collide, write f*_i to A_ī[n] (purely local);
@@ -49,27 +49,27 @@ UNROLL = 1
 
 
 @njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def node_fluid(f, Fx, Fy, Fz, omp, omm, wsh):
+def node_fluid(f, Fx, Fy, Fz, omega_plus, omega_minus, weight_shift):
     """Post-collision 19-tuple f* = f + Ω(f) + S at a pure fluid node (TRT/BGK + Guo).
 
-    f in the shifted storage f_i − wsh·w_i; the result in the same storage and float type.
+    f in the shifted storage f_i − weight_shift·w_i; the result in the same storage and float type.
     """
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(f[0])
     rs, jx, jy, jz = moments(f)
-    rho = rs + wsh
+    rho = rs + weight_shift
     inv = one / rho
     ux = (jx + half * Fx) * inv
     uy = (jy + half * Fy) * inv
     uz = (jz + half * Fz) * inv
-    return trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm)
+    return trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus)
 
 
 @njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
+def node_psm(f, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz, superpose, weight_shift):
     """PSM node: f* = f + (1 − B)[Ω + S] + B Ω^s; returns the flat 22-tuple (f*_0..f*_18, force on
     the solid −B Σ Ω^s c) (flat: a tuple-valued variable in a parfor body defeats noalias).
 
-    f in the shifted storage f_i − wsh·w_i; B and u_s (float64 fields) are cast to its type.
+    f in the shifted storage f_i − weight_shift·w_i; B and u_s (float64 fields) are cast to its type.
     """
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(f[0])
     b = like(f[0], b)
@@ -77,17 +77,17 @@ def node_psm(f, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, superpose, wsh):
     usy = like(f[0], usy)
     usz = like(f[0], usz)
     rs, jx, jy, jz = moments(f)
-    rho = rs + wsh
+    rho = rs + weight_shift
     inv = one / rho
     ux = (jx + half * Fx) * inv
     uy = (jy + half * Fy) * inv
     uz = (jz + half * Fz) * inv
-    ks = one if superpose else one - one
-    return psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, ks)
+    k_superpose = one if superpose else one - one
+    return psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz, k_superpose)
 
 
 @njit(cache=True, parallel=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose, skipw):
+def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omega_plus, omega_minus, Fx, Fy, Fz, weight_shift, superpose, skipw):
     """Even AA step (local collide, write swapped slots) over the whole lattice, in place."""
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):
@@ -120,7 +120,7 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                 f16_0 = A16[x, y, kb + 0]
                 f17_0 = A17[x, y, kb + 0]
                 f18_0 = A18[x, y, kb + 0]
-                q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, kb + 0] = q0_0
                 A2[x, y, kb + 0] = q1_0
                 A1[x, y, kb + 0] = q2_0
@@ -160,7 +160,7 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                 f16 = A16[x, y, k]
                 f17 = A17[x, y, k]
                 f18 = A18[x, y, k]
-                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, k] = q0
                 A2[x, y, k] = q1
                 A1[x, y, k] = q2
@@ -206,7 +206,7 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                         f16 = A16[x, y, k]
                         f17 = A17[x, y, k]
                         f18 = A18[x, y, k]
-                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                         A0[x, y, k] = q0
                         A2[x, y, k] = q1
                         A1[x, y, k] = q2
@@ -248,7 +248,7 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                         f16 = A16[x, y, k]
                         f17 = A17[x, y, k]
                         f18 = A18[x, y, k]
-                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, B[x, y, k], us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, B[x, y, k], us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                         fout[0, x, y, k] = gx
                         fout[1, x, y, k] = gy
                         fout[2, x, y, k] = gz
@@ -296,14 +296,14 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                 if B[x, y, kb + 0] > 0.0:
                     b_0 = B[x, y, kb + 0]
                     if b_0 > 0.0:
-                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0, gx, gy, gz = node_psm((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, b_0, us[0, x, y, kb + 0], us[1, x, y, kb + 0], us[2, x, y, kb + 0], superpose, wsh)
+                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0, gx, gy, gz = node_psm((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omega_plus, omega_minus, b_0, us[0, x, y, kb + 0], us[1, x, y, kb + 0], us[2, x, y, kb + 0], superpose, weight_shift)
                         fout[0, x, y, kb + 0] = gx
                         fout[1, x, y, kb + 0] = gy
                         fout[2, x, y, kb + 0] = gz
                     else:
-                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 else:
-                    q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                    q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, kb + 0] = q0_0
                 A2[x, y, kb + 0] = q1_0
                 A1[x, y, kb + 0] = q2_0
@@ -345,12 +345,12 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                 f18 = A18[x, y, k]
                 b = B[x, y, k]
                 if b > 0.0:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, k] = q0
                 A2[x, y, k] = q1
                 A1[x, y, k] = q2
@@ -395,14 +395,14 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                 f18 = A18[x, y, k]
                 b = B[x, y, k]
                 if b > 0.0:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b,
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, b,
                                              us[0, x, y, k], us[1, x, y, k], us[2, x, y, k],
-                                             superpose, wsh)
+                                             superpose, weight_shift)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, k] = q0
                 A2[x, y, k] = q1
                 A1[x, y, k] = q2
@@ -425,7 +425,7 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
 
 
 @njit(cache=True, parallel=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omp, omm, Fx, Fy, Fz, wsh, superpose, skipw):
+def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15, A16, A17, A18, solid, flags, runs, nruns, B, us, fout, omega_plus, omega_minus, Fx, Fy, Fz, weight_shift, superpose, skipw):
     """Odd AA step (gather from neighbours, scatter to neighbours) over the lattice, in place."""
     nx, ny, nz = solid.shape
     for line in prange(nx * ny):
@@ -462,7 +462,7 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
             f16 = A15[x, yp, 1]
             f17 = A18[x, ym, 1]
             f18 = A17[x, yp, nz - 1]
-            q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+            q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
             A0[x, y, k] = q0
             A1[xp, y, k] = q1
             A2[xm, y, k] = q2
@@ -503,7 +503,7 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 f16_0 = A15[x, yp, kb + 1]
                 f17_0 = A18[x, ym, kb + 1]
                 f18_0 = A17[x, yp, kb + -1]
-                q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, kb + 0] = q0_0
                 A1[xp, y, kb + 0] = q1_0
                 A2[xm, y, kb + 0] = q2_0
@@ -543,7 +543,7 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 f16 = A15[x, yp, k + 1]
                 f17 = A18[x, ym, k + 1]
                 f18 = A17[x, yp, k - 1]
-                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, k] = q0
                 A1[xp, y, k] = q1
                 A2[xm, y, k] = q2
@@ -583,7 +583,7 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
             f16 = A15[x, yp, 0]
             f17 = A18[x, ym, 0]
             f18 = A17[x, yp, k - 1]
-            q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+            q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
             A0[x, y, k] = q0
             A1[xp, y, k] = q1
             A2[xm, y, k] = q2
@@ -627,12 +627,12 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 f18 = A17[x, yp, nz - 1]
                 b = B[x, y, k]
                 if b > 0.0:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, k] = q0
                 A1[xp, y, k] = q1
                 A2[xm, y, k] = q2
@@ -677,7 +677,7 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                         f16 = A15[x, yp, k + 1]
                         f17 = A18[x, ym, k + 1]
                         f18 = A17[x, yp, k - 1]
-                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                         A0[x, y, k] = q0
                         A1[xp, y, k] = q1
                         A2[xm, y, k] = q2
@@ -719,7 +719,7 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                         f16 = A15[x, yp, k + 1]
                         f17 = A18[x, ym, k + 1]
                         f18 = A17[x, yp, k - 1]
-                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, B[x, y, k], us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                        q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, B[x, y, k], us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                         fout[0, x, y, k] = gx
                         fout[1, x, y, k] = gy
                         fout[2, x, y, k] = gz
@@ -765,12 +765,12 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 f18 = A17[x, yp, k - 1]
                 b = B[x, y, k]
                 if b > 0.0:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, k] = q0
                 A1[xp, y, k] = q1
                 A2[xm, y, k] = q2
@@ -813,12 +813,12 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
             f18 = A17[x, yp, nz - 1]
             b = B[x, y, k]
             if b > 0.0:
-                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                 fout[0, x, y, k] = gx
                 fout[1, x, y, k] = gy
                 fout[2, x, y, k] = gz
             else:
-                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
             A0[x, y, k] = q0
             A1[xp, y, k] = q1
             A2[xm, y, k] = q2
@@ -862,14 +862,14 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 if B[x, y, kb + 0] > 0.0:
                     b_0 = B[x, y, kb + 0]
                     if b_0 > 0.0:
-                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0, gx, gy, gz = node_psm((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, b_0, us[0, x, y, kb + 0], us[1, x, y, kb + 0], us[2, x, y, kb + 0], superpose, wsh)
+                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0, gx, gy, gz = node_psm((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omega_plus, omega_minus, b_0, us[0, x, y, kb + 0], us[1, x, y, kb + 0], us[2, x, y, kb + 0], superpose, weight_shift)
                         fout[0, x, y, kb + 0] = gx
                         fout[1, x, y, kb + 0] = gy
                         fout[2, x, y, kb + 0] = gz
                     else:
-                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                        q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 else:
-                    q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omp, omm, wsh)
+                    q0_0, q1_0, q2_0, q3_0, q4_0, q5_0, q6_0, q7_0, q8_0, q9_0, q10_0, q11_0, q12_0, q13_0, q14_0, q15_0, q16_0, q17_0, q18_0 = node_fluid((f0_0, f1_0, f2_0, f3_0, f4_0, f5_0, f6_0, f7_0, f8_0, f9_0, f10_0, f11_0, f12_0, f13_0, f14_0, f15_0, f16_0, f17_0, f18_0,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, kb + 0] = q0_0
                 A1[xp, y, kb + 0] = q1_0
                 A2[xm, y, kb + 0] = q2_0
@@ -911,12 +911,12 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 f18 = A17[x, yp, k - 1]
                 b = B[x, y, k]
                 if b > 0.0:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, k] = q0
                 A1[xp, y, k] = q1
                 A2[xm, y, k] = q2
@@ -958,12 +958,12 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
             f18 = A17[x, yp, k - 1]
             b = B[x, y, k]
             if b > 0.0:
-                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                 fout[0, x, y, k] = gx
                 fout[1, x, y, k] = gy
                 fout[2, x, y, k] = gz
             else:
-                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
             A0[x, y, k] = q0
             A1[xp, y, k] = q1
             A2[xm, y, k] = q2
@@ -1010,12 +1010,12 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 f18 = A17[x, yp, km]
                 b = B[x, y, k]
                 if b > 0.0:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, gx, gy, gz = node_psm((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, b, us[0, x, y, k], us[1, x, y, k], us[2, x, y, k], superpose, weight_shift)
                     fout[0, x, y, k] = gx
                     fout[1, x, y, k] = gy
                     fout[2, x, y, k] = gz
                 else:
-                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omp, omm, wsh)
+                    q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18 = node_fluid((f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18,), Fx, Fy, Fz, omega_plus, omega_minus, weight_shift)
                 A0[x, y, k] = q0
                 A1[xp, y, k] = q1
                 A2[xm, y, k] = q2

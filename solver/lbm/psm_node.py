@@ -40,13 +40,13 @@ def psm_nebb(f, feq, feqs):
 
 
 @njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def psm_superposition(f, feq, feqs, omp):
+def psm_superposition(f, feq, feqs, omega_plus):
     """19-tuple Ω^s_i of the superposition solid operator (Noble & Torczynski 1998)."""
-    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(omp)
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(omega_plus)
     f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
     e0, e1, e2, e3, e4, e5, e6, e7, e8, e9, e10, e11, e12, e13, e14, e15, e16, e17, e18 = feq
     s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18 = feqs
-    a = one - omp
+    a = one - omega_plus
     q0 = (s0 - f0) + a * (f0 - e0)
     q1 = (s1 - f1) + a * (f1 - e1)
     q2 = (s2 - f2) + a * (f2 - e2)
@@ -79,11 +79,11 @@ def momentum_of(q):
 
 
 @njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
-def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, usz, ks):
+def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz, k_superpose):
     """PSM node update f⁺ = f + (1 − B)[Ω + S] + B Ω^s and the force −B Σ_i Ω^s_i c_i, pair-wise.
 
     Noble & Torczynski (1998) with the TRT + Guo Ω + S of :func:`solver.lbm.collision.trt_guo_post`;
-    Ω^s = NEBB (``ks = 0``) or superposition (``ks = 1``), split into the parts even and odd in
+    Ω^s = NEBB (``k_superpose = 0``) or superposition (``k_superpose = 1``), split into the parts even and odd in
     c_i: with h^±_i = f^±_i − f^{eq±}_i and σ_i = f^{eq+}_i(u_s) − f^{eq+}_i(u) = w_i ρ[4.5((c_i·u_s)² −
     (c_i·u)²) − 1.5(u_s² − u²)], NEBB Ω^s_{i,ī} = σ_i ± (f^{eq−}_i(u) + f^{eq−}_i(u_s) − (f_i − f_ī)) and
     superposition Ω^s_{i,ī} = σ_i − ω⁺h^+_i ± (f^{eq−}_i(u_s) − f^{eq−}_i(u) − ω⁺h^−_i). Same value as
@@ -96,13 +96,13 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     u2 = c15 * (ux * ux + uy * uy + uz * uz)
     s2 = c15 * (usx * usx + usy * usy + usz * usz)
     uf = ux * Fx + uy * Fy + uz * Fz
-    ap = one - half * omp
-    am = one - half * omm
+    ap = one - half * omega_plus
+    am = one - half * omega_minus
     r0 = rs - rho * u2
     rd = rho * (u2 - s2)
     a = one - b
-    d0 = omp * (f0 - W0 * r0) + c3 * W0 * ap * uf
-    os0 = W0 * rd - ks * omp * (f0 - W0 * r0)
+    d0 = omega_plus * (f0 - W0 * r0) + c3 * W0 * ap * uf
+    os0 = W0 * rd - k_superpose * omega_plus * (f0 - W0 * r0)
     q0 = f0 - a * d0 + b * os0
     cu = ux
     cs = usx
@@ -112,11 +112,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W1 * rho * c3 * cs
     hp = half * (f1 + f2) - ep
     hm = half * (f1 - f2) - em
-    dp = omp * hp - W1 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W1 * am * c3 * cf
-    sg = W1 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W1 * am * c3 * cf
+    sg = W1 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f1 - f2)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q1 = f1 - a * (dp + dm) + b * (sg + al)
     q2 = f2 - a * (dp - dm) + b * (sg - al)
     mx = al
@@ -128,11 +128,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W1 * rho * c3 * cs
     hp = half * (f3 + f4) - ep
     hm = half * (f3 - f4) - em
-    dp = omp * hp - W1 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W1 * am * c3 * cf
-    sg = W1 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W1 * am * c3 * cf
+    sg = W1 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f3 - f4)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q3 = f3 - a * (dp + dm) + b * (sg + al)
     q4 = f4 - a * (dp - dm) + b * (sg - al)
     my = al
@@ -144,11 +144,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W1 * rho * c3 * cs
     hp = half * (f5 + f6) - ep
     hm = half * (f5 - f6) - em
-    dp = omp * hp - W1 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W1 * am * c3 * cf
-    sg = W1 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W1 * am * c3 * cf
+    sg = W1 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f5 - f6)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q5 = f5 - a * (dp + dm) + b * (sg + al)
     q6 = f6 - a * (dp - dm) + b * (sg - al)
     mz = al
@@ -160,11 +160,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W2 * rho * c3 * cs
     hp = half * (f7 + f8) - ep
     hm = half * (f7 - f8) - em
-    dp = omp * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W2 * am * c3 * cf
-    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W2 * am * c3 * cf
+    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f7 - f8)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q7 = f7 - a * (dp + dm) + b * (sg + al)
     q8 = f8 - a * (dp - dm) + b * (sg - al)
     mx = mx + al
@@ -177,11 +177,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W2 * rho * c3 * cs
     hp = half * (f9 + f10) - ep
     hm = half * (f9 - f10) - em
-    dp = omp * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W2 * am * c3 * cf
-    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W2 * am * c3 * cf
+    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f9 - f10)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q9 = f9 - a * (dp + dm) + b * (sg + al)
     q10 = f10 - a * (dp - dm) + b * (sg - al)
     mx = mx + al
@@ -194,11 +194,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W2 * rho * c3 * cs
     hp = half * (f11 + f12) - ep
     hm = half * (f11 - f12) - em
-    dp = omp * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W2 * am * c3 * cf
-    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W2 * am * c3 * cf
+    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f11 - f12)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q11 = f11 - a * (dp + dm) + b * (sg + al)
     q12 = f12 - a * (dp - dm) + b * (sg - al)
     mx = mx + al
@@ -211,11 +211,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W2 * rho * c3 * cs
     hp = half * (f13 + f14) - ep
     hm = half * (f13 - f14) - em
-    dp = omp * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W2 * am * c3 * cf
-    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W2 * am * c3 * cf
+    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f13 - f14)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q13 = f13 - a * (dp + dm) + b * (sg + al)
     q14 = f14 - a * (dp - dm) + b * (sg - al)
     mx = mx + al
@@ -228,11 +228,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W2 * rho * c3 * cs
     hp = half * (f15 + f16) - ep
     hm = half * (f15 - f16) - em
-    dp = omp * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W2 * am * c3 * cf
-    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W2 * am * c3 * cf
+    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f15 - f16)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q15 = f15 - a * (dp + dm) + b * (sg + al)
     q16 = f16 - a * (dp - dm) + b * (sg - al)
     my = my + al
@@ -245,11 +245,11 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omp, omm, b, usx, usy, 
     es = W2 * rho * c3 * cs
     hp = half * (f17 + f18) - ep
     hm = half * (f17 - f18) - em
-    dp = omp * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
-    dm = omm * hm - W2 * am * c3 * cf
-    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - ks * omp * hp
+    dp = omega_plus * hp - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * hm - W2 * am * c3 * cf
+    sg = W2 * (c45 * rho * (cs - cu) * (cs + cu) + rd) - k_superpose * omega_plus * hp
     al = em + es - (f17 - f18)
-    al = al + ks * ((es - em) - omp * hm - al)
+    al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q17 = f17 - a * (dp + dm) + b * (sg + al)
     q18 = f18 - a * (dp - dm) + b * (sg - al)
     my = my + al
