@@ -70,12 +70,6 @@ def gen_equilibrium():
             body.append(f"    e{i} = {_w(i)} * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - u2)")
     body.append("    return " + _tuple([f"e{i}" for i in range(Q)]))
     body = _typed(body, "rho")
-    sh = ["    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)", "    e0 = W0 * (rs - rho * u2)"]
-    for i in range(1, Q):
-        sh.append(f"    cu = {_cu(i)}")
-        sh.append(f"    e{i} = {_w(i)} * (rs + rho * (3.0 * cu + 4.5 * cu * cu - u2))")
-    sh.append("    return " + _tuple([f"e{i}" for i in range(Q)]))
-    sh = _typed(sh, "rho")
     return HEADER + '''"""D3Q19 second-order equilibrium.
 
 f^eq_i(ρ, u) = w_i ρ [1 + 3 c_i·u + (9/2)(c_i·u)² − (3/2) u²]  (Krüger et al. 2017, eq. 3.54 with
@@ -89,17 +83,7 @@ from solver.lbm._typed import consts
 @njit(cache=True)
 def equilibrium(rho, ux, uy, uz):
     """19-tuple f^eq_i(ρ, u) of the D3Q19 second-order equilibrium (lattice units)."""
-''' + "\n".join(body) + '''
-
-
-@njit(cache=True)
-def equilibrium_shifted(rs, rho, ux, uy, uz):
-    """19-tuple f^eq_i(ρ, u) − s w_i in the shifted storage (f_i − s w_i), rs = ρ − s.
-
-    = w_i [rs + ρ (3 c_i·u + (9/2)(c_i·u)² − (3/2) u²)]: the same equation 3.54 without forming
-    ρ − s in floating point (float32 storage, s = 1, keeps the small deviations exact).
-    """
-''' + "\n".join(sh) + "\n"
+''' + "\n".join(body) + "\n"
 
 
 def gen_collision():
@@ -317,14 +301,6 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus
     Returns the 22-tuple (f⁺_0..f⁺_18, force x, y, z); lattice units.
     """
 ''' + "\n".join(z) + "\n"
-
-
-def _load_plain(dst, src):
-    return f"{dst} = {src}"
-
-
-def _wv(i):
-    return {0: "W0", 1: "W1", 2: "W2"}[0 if i == 0 else (1 if i <= 6 else 2)]
 
 
 UNROLL = int(os.environ.get('CLOG_LBM_UNROLL', 1))  # lanes per unrolled block; 1 = plain loop (loop vectoriser, noalias args); 4 measured no faster and compiles 1.7x longer
