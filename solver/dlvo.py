@@ -1,4 +1,4 @@
-"""DLVO electrostatic forces of §2.1 (Di Vaira et al. 2023) with the Born repulsion of DESIGN §4.
+"""DLVO electrostatic forces of §2.1 (Di Vaira et al. 2023) with the Born repulsion of docs/design.md §4.4.
 
 All quantities are SI: separations ζ in m, diameters in m, Hamaker constants in J, forces in N.
 Sign convention: positive = repulsive (pushes the surfaces apart), negative = attractive.
@@ -107,7 +107,7 @@ def edl_wall(zeta, d, kappa, permittivity, psi):
 
 @njit(cache=True)
 def born_wall(zeta, hamaker, d, sigma):
-    """Born repulsion sphere–plate (DESIGN §4, pairwise integration), N: F = −dV/dζ of
+    """Born repulsion sphere–plate (docs/design.md §4.4, pairwise integration), N: F = −dV/dζ of
     V = A σ⁶/7560 [(8a+ζ)/(2a+ζ)⁷ + (6a−ζ)/ζ⁷], a = d/2 (analytic derivative).
 
     zeta [m] > 0, hamaker [J], d [m], sigma [m].
@@ -121,7 +121,7 @@ def born_wall(zeta, hamaker, d, sigma):
 
 @njit(cache=True)
 def born_pair(zeta, hamaker, d, sigma):
-    """Born repulsion sphere–sphere (Feke et al. 1984; DESIGN §4), N: F = −dV/dζ of
+    """Born repulsion sphere–sphere (Feke et al. 1984; docs/design.md §4.4), N: F = −dV/dζ of
     V = Aσ⁶/(37800 r) [(r²−14ar+54a²)/(r−2a)⁷ − 2(r²−60a²)/r⁷ + (r²+14ar+54a²)/(r+2a)⁷],
     a = d/2, r = 2a + ζ (analytic derivative; dr/dζ = 1).
 

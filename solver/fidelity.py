@@ -2,7 +2,7 @@
 
 The paper's tier is d/δx = 10, BGK τ = 1, double precision (Di Vaira et al. 2023, §2.3). The
 cheaper tiers only coarsen the lattice (τ = 1 BGK keeps the PSM wall location and the
-viscosity-dependent error of the paper; DESIGN §4). Their measured error budget and cost come from
+viscosity-dependent error of the paper; docs/design.md §4.1). Their measured error budget and cost come from
 ``clog bench accuracy`` (``clogcampaign/data/fidelity_budget.json``), not from this table.
 
 Cost of a tier at a fixed physical scene (τ fixed, so δt ∝ δx²): nodes ∝ (d/δx)³ and steps per

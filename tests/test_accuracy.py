@@ -1,4 +1,4 @@
-"""Issue 7, speed against error: `solver.verification.accuracy`, `analysis.accuracy_plots` and
+"""Speed against error: `solver.verification.accuracy`, `analysis.accuracy_plots` and
 `clog bench accuracy`. Cheap configurations only (d/δx 4–5); no timing assertions."""
 import json
 import math

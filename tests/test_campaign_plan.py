@@ -1,4 +1,4 @@
-"""clog plan: derived parameters of a point against the values DESIGN §3 states for the paper scene."""
+"""clog plan: derived parameters of a point against the values docs/design.md §3 states for the paper scene."""
 from __future__ import annotations
 
 import math
@@ -29,8 +29,8 @@ def _row(extra):
 
 def test_paper_scene_units_match_design():
     r = _row("St: 0.1")
-    # DESIGN §3: St = 0.1 ↔ ⟨v⟩ ≈ 0.051 m/s, δx = 0.5 µm, δt ≈ 4.2e-8 s, ⟨v⟩ ≈ 0.0043 lu,
-    # ≈ 4.7e5 steps for D̄ = 200 (tolerance: the 2 significant figures DESIGN gives)
+    # docs/design.md §3: St = 0.1 ↔ ⟨v⟩ ≈ 0.051 m/s, δx = 0.5 µm, δt ≈ 4.2e-8 s, ⟨v⟩ ≈ 0.0043 lu,
+    # ≈ 4.7e5 steps for D̄ = 200 (tolerance: the 2 significant figures docs/design.md gives)
     assert r["v_mean_si"] == pytest.approx(9 * 0.1 * 1e-6 / (3.5 * 5e-6), rel=1e-12)
     assert r["v_mean_si"] == pytest.approx(0.051, abs=0.0005)
     assert r["dx_si"] == pytest.approx(0.5e-6, rel=1e-12)

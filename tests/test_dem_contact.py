@@ -1,4 +1,4 @@
-"""Hertz + tangential history + Coulomb (DESIGN §4) against Hertz theory and the Coulomb law;
+"""Hertz + tangential history + Coulomb (docs/design.md §4.3) against Hertz theory and the Coulomb law;
 DLVO equilibrium of figure 4. Stand-alone DEM (vacuum unless said)."""
 import math
 

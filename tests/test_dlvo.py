@@ -1,4 +1,4 @@
-"""DLVO forces of §2.1 / DESIGN §4 against table 1 and their own analytic definitions."""
+"""DLVO forces of §2.1 / docs/design.md §4.4 against table 1 and their own analytic definitions."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Fidelity tiers (issue 7): solver.fidelity, the scene's tier checks, the reduced-scene label, the
+"""Fidelity tiers: solver.fidelity, the scene's tier checks, the reduced-scene label, the
 dataset's numerics/budget attributes, `clog plan` and the report/plot banners."""
 from __future__ import annotations
 

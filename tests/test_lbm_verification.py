@@ -1,4 +1,4 @@
-"""Issue 3 verification cases. Each test states its tolerance and asserts against the analytic or
+"""LBM verification cases (solver/verification/lbm.py). Each test states its tolerance and asserts against the analytic or
 Zick & Homsy (1982) reference. Fine resolutions are marked slow."""
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Hard-case stability suite (issue 7): solver/verification/stability.py.
+"""Hard-case stability suite: solver/verification/stability.py.
 
 Default run: the refusals, the single-sphere Ad_w = 70 sub-step comparison, the periodic-y and
 outlet-removal contacts (coupled, small periodic boxes) and the nearly-full injection probe. The

@@ -91,7 +91,8 @@ benchmarks = {  # name: (module with run_benchmark(quick) -> list[dict], help)
     "dem": ("solver.dem.bench", "Contact-search cost vs particle count (cell lists vs brute force)."),
     "trial": ("solver.coupling.bench",
               "Coupled step cost breakdown (LBM, mapping, DEM, DLVO) vs the bare LBM, and the "
-              "issue-7 switch timings (with/without on the same state), same run."),
+              "'model only what a scene needs' switch timings (with/without on the same state), "
+              "same run."),
 }
 
 def _bench_command(name, module, help_text):

@@ -1,5 +1,5 @@
-"""Benchmark of the coupled step (issue 5 targets) and of the issue-7 "model only what a scene
-needs" switches (``clog bench trial [--quick]``): not a test.
+"""Benchmark of the coupled step and of the "model only what a scene needs" switches
+(docs/design.md §4.7) (``clog bench trial [--quick]``): not a test.
 
 ``run_benchmark(quick=False) -> list[dict]``, one row per measurement. The scene is the paper's
 test cell (w/d 1.8, St 0.1, h/d 15, l/d 20, d/δx 10; ``quick``: d/δx 6, h/d 6, l/d 8) filled over
@@ -14,7 +14,7 @@ velocity), then ``warm`` + ``steps`` coupled LBM steps.
 * ``kind="bare_lbm"``: the same lattice, no particles (B = 0 everywhere), the LBM kernel alone:
   ``ms_per_step`` and MLUPS (fluid nodes), timed in the same process right after the breakdowns;
   ``ratio_coupled_over_bare_phi0.2`` = coupled step rate at φ̄ = 0.2 / bare rate (target ≥ 0.8).
-* ``kind="switch"`` (issue 7), each measured with and without in the same run on the same state:
+* ``kind="switch"``, each measured with and without in the same run on the same state:
   ``name``, ``with_ms`` (the switch on: what the solver does), ``without_ms`` (the switch off),
   ``ratio`` = without_ms / with_ms (> 1: the switch saves that factor on ``part``), ``part`` (what
   the times cover), ``coupled_ms`` (the whole coupled step of that state, for scale), ``how``.
@@ -321,7 +321,7 @@ def run_benchmark(quick: bool = False) -> list[dict]:
     rows.append({"kind": "bare_lbm", "shape": list(shape), "threads": threads,
                  "ms_per_step": bare, "mlups": fluid_nodes / (bare * 1e-3) / 1e6,
                  "ratio_coupled_over_bare_phi0.2": bare / coupled[0.2], "quick": quick})
-    # issue-7 switches
+    # the "model only what a scene needs" switches
     reps = max(5, steps // 5)
     s02 = trials[0.2].system
     sw = [_switch_no_dlvo(s02, base, reps, coupled[0.2]),

@@ -1,4 +1,4 @@
-"""Particles → lattice nodes for the partially saturated method (PSM), and back (docs/design.md §4).
+"""Particles → lattice nodes for the partially saturated method (PSM), and back (docs/design.md §4.2).
 
 Conventions (shared with ``solver.lbm`` and ``solver.dem``)
 ------------------------------------------------------------
@@ -31,9 +31,8 @@ consecutive in memory (z innermost), so scatter, gather and clear stream through
 node with ε = 0 (wall nodes under ``solid_mask``, or cells of the "exact" method's superset that
 miss the sphere) stays in the map with ε = 0 and share 0 and has no effect.
 
-All loops are serial compiled code: the whole map costs O(entries) (≈ 135 000 entries, a few ms,
-at φ̄ 0.2 in the paper's cell), while each parallel region entered right after the LBM's parallel
-kernel cost 15–80 ms on the shared, loaded 2-core machine. Particles flagged not ``near`` (no
+All loops are serial compiled code: the whole map costs O(entries), far less than entering a
+parallel region right after the LBM's parallel kernel (measurements in docs/perf-notes.md). Particles flagged not ``near`` (no
 other particle's node ball within reach, :func:`_near_flags`) own all their nodes: their Σε is
 their own ε, so they skip the Σε workspace (bit-identical to summing it).
 
@@ -237,9 +236,9 @@ def _segments(p, pos, rad, nx, ny, nz, ox, pz, method, write, s0, e0,
 
 @njit(cache=True)
 def _build(pos, rad, nx, ny, nz, ox, pz, method, nsub, mask, use_mask):
-    """Serial on purpose: the whole build is O(entries) and ~1 ms at φ̄ 0.2 in the paper's cell,
-    while a parallel region entered right after the LBM's parallel kernel cost 15–80 ms on the
-    loaded 2-core machine (the worker thread has to be rescheduled); see ``Coupler``."""
+    """Serial on purpose: the whole build is O(entries), cheaper than a parallel region entered
+    right after the LBM's parallel kernel (its worker threads have to be rescheduled;
+    docs/perf-notes.md); see ``Coupler``."""
     n = pos.shape[0]
     nseg = np.zeros(n, dtype=np.int64)
     nent = np.zeros(n, dtype=np.int64)

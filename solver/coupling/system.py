@@ -1,5 +1,5 @@
 """The coupled LBM–DEM system: one :class:`~solver.lbm.fluid.Fluid` (PSM), one
-:class:`~solver.dem.DEM`, one :class:`~solver.coupling.mapping.Coupler` (DESIGN §4, issue 5).
+:class:`~solver.dem.DEM`, one :class:`~solver.coupling.mapping.Coupler` (docs/design.md §4.5).
 
 Units and frame
 ---------------
@@ -55,7 +55,7 @@ Per LBM step:
 
 Mapping, scatter, gather, clear and the flag update visit only the particles present and their
 nodes, in serial compiled loops (a parallel region entered between the LBM's parallel kernels
-cost 15-80 ms on the loaded 2-core machine, 10-50x the loop itself); the DEM visits the state's
+costs more than the loops themselves; docs/perf-notes.md); the DEM visits the state's
 particles (call :meth:`compact` to drop removed ones). The state ``hydro_force_si`` / ``hydro_torque_si`` ((n, 3), rows of ``dem.state``; 0 for removed
 particles) hold the last step's gathered values; ``n_steps`` counts LBM steps, ``t_si`` = the
 DEM time. With ``timing=True``, ``timers`` accumulates wall seconds per phase: "map" (clear +

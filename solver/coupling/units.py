@@ -1,4 +1,4 @@
-"""SI ↔ lattice-unit conversions for the coupling (DESIGN §3).
+"""SI ↔ lattice-unit conversions for the coupling (docs/design.md §3).
 
 Lattice units: δx = d/N, δt = ν* δx²/ν, ρ_f = 1. The DEM frame is the lattice frame × δx
 (lower recessed wall plane at x = 0 in both).

@@ -1,4 +1,4 @@
-"""DEM half of the solver (§2.2, DESIGN §4): particle state, Hertz/Coulomb contacts with
+"""DEM half of the solver (§2.2, docs/design.md §4.3): particle state, Hertz/Coulomb contacts with
 tangential history, recessed wall planes and ridge boxes, periodic-y cell lists, velocity-Verlet
 sub-stepping with DLVO forces of :mod:`solver.dlvo`. SI units, float64 throughout."""
 from .materials import Material, hertz_contact_time  # noqa: F401

@@ -1,4 +1,4 @@
-"""Hertz normal + tangential-history contact with Coulomb truncation (DESIGN §4; LIGGGHTS
+"""Hertz normal + tangential-history contact with Coulomb truncation (docs/design.md §4.3; LIGGGHTS
 ``model hertz`` + ``tangential_history``). SI units throughout.
 
 With δ the overlap (m), R* and m* the effective radius and mass, Y*, G* from

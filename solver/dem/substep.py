@@ -1,4 +1,4 @@
-"""Choice of n_sub, the number of DEM sub-steps per LBM step (DESIGN §4).
+"""Choice of n_sub, the number of DEM sub-steps per LBM step (docs/design.md §4.6).
 
 n_sub = max of three bounds, and ``reason`` names the one that set it:
 

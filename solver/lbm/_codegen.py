@@ -303,7 +303,7 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus
 ''' + "\n".join(z) + "\n"
 
 
-UNROLL = int(os.environ.get('CLOG_LBM_UNROLL', 1))  # lanes per unrolled block; 1 = plain loop (loop vectoriser, noalias args); 4 measured no faster and compiles 1.7x longer
+UNROLL = int(os.environ.get('CLOG_LBM_UNROLL', 1))  # lanes per unrolled block; 1 = plain loop (loop vectoriser, noalias args); why 1: docs/perf-notes.md
 
 
 def _blocked(ind, load_expr, store_expr):

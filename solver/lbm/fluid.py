@@ -8,7 +8,7 @@ Conventions (see :mod:`solver.lbm.geometry` for the coordinate frame):
 * ``solid`` (uint8, (nx, ny, nz)): wall solid nodes (halfway bounce-back, no work), fixed at
   construction (the wall links are built from it); their population slots hold ghost copies;
 * ``skip_wall_nodes`` (default True): False updates wall solid nodes like fluid on lines without
-  PSM nodes — the same fluid result, for timing what skipping them saves (issue 7);
+  PSM nodes — the same fluid result, for timing what skipping them saves;
 * PSM seam: ``B`` (float64 (nx, ny, nz)) weighting, ``us`` (float64 (3, nx, ny, nz)) solid
   velocity, ``force`` (float64 (3, nx, ny, nz)) per-node hydrodynamic force density on the solid,
   −B Σ_i Ω^s_i c_i (lattice units: mass δx/δt² per node), valid where B > 0 after each step;
@@ -42,8 +42,7 @@ def vectorising_compile():
     With LLVM's default threshold the per-node functions (equilibrium, collision, forcing, PSM)
     stay out of line and the z loop cannot vectorise. The threshold is a process-wide LLVM
     option that can be set only once; it stays raised, which affects compile time only, never
-    results. (The SLP vectoriser, off in Numba by default, was measured: no faster with the plain
-    loops, 40 % longer compiles; it is left off.)
+    results. (The SLP vectoriser, off in Numba by default, stays off: docs/perf-notes.md.)
     """
     from solver import _llvm_options  # set at `import solver`, before anything compiles
     _llvm_options.apply()

@@ -1,4 +1,4 @@
-"""Solid geometry: the ridged planar-channel test cell (DESIGN §3, paper §3.1 figure 6).
+"""Solid geometry: the ridged planar-channel test cell (docs/design.md §3, paper §3.1 figure 6).
 
 Array layout and frame (shared with the DEM and the coupling):
 
@@ -92,7 +92,7 @@ def _check_resolution(N):
 def test_cell(w_d: float = 1.8, a_d: float = 0.1, n_ridges: int = 5, ridge_length_d: float = 1.0,
               profile: str = "rectangular", h_d: float = 15.0, l_d: float = 20.0,
               resolution: int = 10) -> TestCell:
-    """Build the ridged test cell of DESIGN §3 at d/δx = ``resolution``.
+    """Build the ridged test cell of docs/design.md §3 at d/δx = ``resolution``.
 
     w_d, a_d, ridge_length_d, h_d, l_d are in particle diameters. At the defaults and N = 10 the
     lattice is 21 × 150 × 200 (one solid layer on each side, ridges one node high).

@@ -3,7 +3,7 @@
 The node operator itself (NEBB or superposition Ω^s, fused into the stream–collide kernel) is in
 :mod:`solver.lbm.psm_node`; this module maps particles to per-node fields:
 
-* ε from the linear distance approximation (docs/design.md §4), ε = clamp(R − 0.084/R + 0.5 − r, 0, 1),
+* ε from the linear distance approximation (docs/design.md §4.2), ε = clamp(R − 0.084/R + 0.5 − r, 0, 1),
   r = distance of the node centre from the sphere centre, R the radius (lattice units); or from
   exact sub-sampling of the node cube (``subsample`` points per axis) as the verification option;
 * B = ε(τ − ½)/((1 − ε) + (τ − ½)) (Noble & Torczynski 1998, weighting "B2").
@@ -41,7 +41,7 @@ _HALF_DIAG = 0.8660254037844386   # √3/2: half the diagonal of a unit cell
 def eps_linear(r, R):
     """Solid fraction of a node at distance r from a sphere centre of radius R (lattice units).
 
-    Linear distance approximation ε = clamp(R − 0.084/R + 0.5 − r, 0, 1) (docs/design.md §4, as
+    Linear distance approximation ε = clamp(R − 0.084/R + 0.5 − r, 0, 1) (docs/design.md §4.2, as
     in the paper's TCLB code; the 0.084/R term keeps the sphere volume right to first order).
     """
     e = R - LINEAR_A / R + 0.5 - r

@@ -1,6 +1,6 @@
 """Scene derivation: from the dimensionless groups (and scene constants) to SI and lattice values.
 
-Units: SI unless a name ends in ``_lu`` (lattice units: δx = 1, δt = 1, ρ_f = 1). DESIGN §3.
+Units: SI unless a name ends in ``_lu`` (lattice units: δx = 1, δt = 1, ρ_f = 1). docs/design.md §3.
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def adhesion_number(F_a: float, rho_f: float, nu: float, d: float, v_mean: float
 
 
 def lattice_time_step(d: float, resolution: int, nu: float, tau: float) -> float:
-    """δt = ν* δx² / ν with δx = d/N (DESIGN §3). s."""
+    """δt = ν* δx² / ν with δx = d/N (docs/design.md §3). s."""
     dx = d / resolution
     return viscosity_from_tau(tau) * dx * dx / nu
 
@@ -84,7 +84,7 @@ def material(point: dict, scene):
 
 
 def _substeps(point: dict, scene, d: float, v: float, dt: float, derived: dict) -> dict:
-    """n_sub (DEM sub-steps per LBM step) and the bound that chose it (DESIGN §4)."""
+    """n_sub (DEM sub-steps per LBM step) and the bound that chose it (docs/design.md §4.6)."""
     from ..dem.substep import choose_n_sub
     from ..dlvo import DLVOConstants
     n_sub, reason = choose_n_sub(derived["Ad_w"], dt, d, v, hamaker_wall=derived["A132"],
@@ -94,7 +94,7 @@ def _substeps(point: dict, scene, d: float, v: float, dt: float, derived: dict) 
 
 
 def _electrostatics(point: dict, scene, d: float, v: float) -> dict:
-    from .. import dlvo  # the DLVO module (issue 4)
+    from .. import dlvo
 
     consts = _dlvo_constants(scene)
     out = {}

@@ -1,7 +1,7 @@
-"""Numerical-failure detection for a coupled trial (issue 5, DESIGN §5): a trial whose numbers are
+"""Numerical-failure detection for a coupled trial (docs/design.md §5): a trial whose numbers are
 no longer physics ends as ``failed`` with a diagnosis, never as a Bernoulli outcome.
 
-Checks (thresholds from issue 5): non-finite values (NaN/Inf) in any state array; lattice Mach
+Checks and thresholds: non-finite values (NaN/Inf) in any state array; lattice Mach
 number Ma = |u|·√3 (c_s = 1/√3 in lattice units) above 0.3; particle overlap above 5 % of d,
 particle–particle (minimum image in y) and particle–wall (the recessed planes and the ridge boxes).
 Each function returns a one-line diagnosis string, or ``None`` when healthy. Lengths in any

@@ -1,4 +1,4 @@
-"""Random non-overlapping particle insertion that keeps φ̄ in the injection region (DESIGN §3,
+"""Random non-overlapping particle insertion that keeps φ̄ in the injection region (docs/design.md §3,
 paper §3.1: "added constantly to the injection region such that the bulk solid volume fraction φ̄
 is maintained in this region", z ∈ [l/10, l/5]).
 
@@ -11,7 +11,7 @@ How φ̄ is measured (the documented choice)
 ``count="centre"`` (default; the convention of LIGGGHTS ``fix insert/pack`` with
 ``volumefraction_region``, which the paper's set-up used): the full volume of every sphere whose
 centre lies in z_lo ≤ z < z_hi. One particle is then a fixed step V_p/V_region of φ̄ (≈ 0.0094 at
-w/d = 1.8, h/d = 15, DESIGN's "one particle ≈ 0.01 of φ̄"), and a fresh region can be filled to
+w/d = 1.8, h/d = 15, docs/design.md §3), and a fresh region can be filled to
 the 0.36 cap (measured, seed 1: 0.359 at w/d = 1.8, 0.361 at w/d = 6).
 ``count="exact"`` (option): the exact volume of every sphere inside the slab (spherical
 segments), smoother in time, but since candidate centres must lie in the slab its ends are
@@ -44,7 +44,7 @@ from ..errors import ParameterError
 from ..dem.sphere import sphere_volume
 
 _BATCH = 64      # candidates drawn per rng call (rng.random((64, 3)))
-PHI_CAP = 0.36   # DESIGN §3: cap ≈ 0.36 (random sequential addition jams at ≈ 0.38)
+PHI_CAP = 0.36   # docs/design.md §3: cap ≈ 0.36 (random sequential addition jams at ≈ 0.38)
 
 
 @dataclass(frozen=True)
@@ -161,7 +161,7 @@ def inject(positions, radius: float, region: InjectionRegion, phi_target: float,
     ``clearance``: minimum gap to particles, walls and ridges; ``max_attempts``: bound on candidate
     draws in this call (default 1000 + 500 per missing particle; a fresh fill to 0.36 at
     w/d = 1.8 takes ≈ 14 000). New particles' velocities are the
-    caller's (DESIGN: the local fluid velocity). Raises ParameterError('phi', …) above PHI_CAP.
+    caller's (docs/design.md §3: the local fluid velocity). Raises ParameterError('phi', …) above PHI_CAP.
     """
     if not (0.0 <= phi_target <= PHI_CAP + 1e-12) or not math.isfinite(phi_target):
         raise ParameterError("phi", f"target solid fraction must be in [0, {PHI_CAP}] (random "

@@ -1,5 +1,5 @@
 """Trial progress: the dimensionless distance D̄ (3.1), exit time stamps, ⟨v⟩ series, and clog
-detection (DESIGN §5, paper §3.2).
+detection (docs/design.md §5, paper §3.2).
 
 Units: any consistent set (the trial uses SI: m, s, m s⁻¹). ``d`` is the particle diameter,
 ``v_ref`` the scene's nominal mean velocity ⟨v⟩ (from St, (2.10)), z the streamwise coordinate.

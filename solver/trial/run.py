@@ -1,4 +1,4 @@
-"""One clogging trial in the ridged test cell (DESIGN §3, §5; paper §3.1–3.2): ``run_trial``.
+"""One clogging trial in the ridged test cell (docs/design.md §3, §5; paper §3.1–3.2): ``run_trial``.
 
 ``Scene`` (frozen) holds a grid point (w/d, φ̄, St or G, Ad_w or A132, Ad_p or A131, μ, d), the
 scene block of the campaign and the solver options; its derived SI/lattice values

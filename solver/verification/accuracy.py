@@ -1,4 +1,4 @@
-"""Speed against error (issue 7): the error of each verification case that matters for clogging,
+"""Speed against error: the error of each verification case that matters for clogging,
 and the cost of the configuration, over resolution d/δx, collision operator/τ and precision.
 
 One public function per case, each ``(resolution, collision, tau, precision) -> dict`` with the
@@ -58,7 +58,7 @@ QUICK_CASES = ("sphere_drag", "poiseuille")
 #: name -> (resolution, collision, tau, precision)
 TIERS = {name: (n["resolution"], n["collision"], float(n["tau"]), n["precision"])
          for name, n in _fidelity.TIERS.items()}
-#: the reference trial of the cost projection (paper §3.1; DESIGN §3)
+#: the reference trial of the cost projection (paper §3.1; docs/design.md §3)
 REFERENCE_TRIAL = {"w_d": 1.8, "St": 0.1, "h_d": 15.0, "l_d": 20.0, "stop_D": 200.0}
 COST_PHI = 0.2
 _DTYPES = {"f64": np.float64, "f32": np.float32}
@@ -104,7 +104,7 @@ def _result(error, units, rec, t0, **details) -> dict:
 # ---------------------------------------------------------------------------------------------
 def sphere_drag_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
                       precision: str = "f64", c: float = 0.125) -> dict:
-    """Zick & Homsy sphere-array drag at solid fraction ``c`` (issue 3 case 2, full size):
+    """Zick & Homsy sphere-array drag at solid fraction ``c`` (:func:`solver.verification.lbm.sphere_drag`, full size):
     error = K/K_ZH − 1 (relative, signed; the verification tolerance is 5 %). The steady-state
     criterion is 1e-7 relative per 100 steps for f64, 1e-6 for f32 (whose round-off keeps U from
     settling further; K changes by < 1e-5 between the two)."""
@@ -124,7 +124,7 @@ def poiseuille_width(resolution: int) -> int:
 
 def poiseuille_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
                      precision: str = "f64") -> dict:
-    """Plane Poiseuille flow (issue 3 case 1) at the test cell's width w = round(1.8 d/δx) δx:
+    """Plane Poiseuille flow (:func:`solver.verification.lbm.poiseuille`) at the test cell's width w = round(1.8 d/δx) δx:
     error = ⟨u⟩/(G w²/(12ρν)) − 1 (relative, signed; verification tolerance 1 %). Steady-state
     criterion 1e-10 per 1000 steps (f64), 1e-7 (f32)."""
     from .lbm import poiseuille
@@ -222,7 +222,7 @@ def reference_scene(resolution: int, collision: str = "bgk", tau: float = 1.0,
 
 
 def reference_trial_steps(resolution: int, tau: float = 1.0) -> float:
-    """LBM steps of the reference trial: D̄ d/(⟨v⟩ δt), δt = ν* δx²/ν, ν* = (τ − ½)/3 (DESIGN §3)."""
+    """LBM steps of the reference trial: D̄ d/(⟨v⟩ δt), δt = ν* δx²/ν, ν* = (τ − ½)/3 (docs/design.md §3)."""
     return float(reference_scene(resolution, "bgk", tau).derived["lbm_steps_estimate"])
 
 

@@ -1,8 +1,8 @@
-"""Verification cases of the coupled LBM–DEM solver (issue 5, "Verification" items 1–5; paper
-§2.3 figures 3, 4, 5 and §3.4 figure 11).
+"""Verification cases of the coupled LBM–DEM solver (paper §2.3 figures 3, 4, 5 and §3.4
+figure 11).
 
 Every case runs the real :class:`solver.coupling.system.CoupledSystem` (PSM fluid + DEM + Coupler);
-nothing is replaced by a drag law. The physical scene is the paper's (DESIGN §3): water
+nothing is replaced by a drag law. The physical scene is the paper's (docs/design.md §3): water
 (ρ_f = 1000 kg m⁻³, ν = 1e-6 m² s⁻¹), ρ_p/ρ_f = 3.5, d = 5 µm, ν* = 1/6 (τ = 1, BGK), so
 δx = d/N and δt = ν* δx²/ν (N = d/δx, the "resolution"). SI units unless a name ends in ``_lu``.
 
@@ -53,7 +53,7 @@ TAU = 1.0  # ν* = 1/6 (paper §2.2)
 # Formulas (each cites its equation; SI units)
 # ----------------------------------------------------------------------------------------------
 def scene_units(d=D, resolution=10, nu=NU, rho_f=RHO_F, tau=TAU) -> LatticeUnits:
-    """Lattice units of the paper scene: δx = d/N (m), δt = ν* δx²/ν (s), ρ_f (kg m⁻³) (DESIGN §3)."""
+    """Lattice units of the paper scene: δx = d/N (m), δt = ν* δx²/ν (s), ρ_f (kg m⁻³) (docs/design.md §3)."""
     return LatticeUnits(d / resolution, lattice_time_step(d, resolution, nu, tau), rho_f)
 
 
@@ -361,13 +361,12 @@ def figure3b_lubrication(resolution=10, box_d=(10, 5, 5), re_p=0.2, zeta0_d=2.0,
        leading lubrication term (below), so no lattice result is expected to match it.
     ``radius_offset_lu``: the calibrated hydrodynamic radius ΔR (δx) for both runs (0 = nominal).
 
-    Findings (measured with this function's set-up, 10d × 5d × 5d, Re_p = 0.2, BGK; the
-    machine was loaded, which does not affect the numbers):
+    Findings (measured with this function's set-up, 10d × 5d × 5d, Re_p = 0.2, BGK):
 
     - (2.11) is only the leading lubrication term: the exact smooth-sphere λ is 22–28 % above
       Stokes + (2.11) with η_e = 0 over ζ/d = 0.1–1 (λ = a/2h + (9/20) ln(a/h) + 1.35 + … near
       contact, 1 + 3a/2ℓ far away; Stokes + (2.11) omits the log, the constant and the far-field
-      interaction). The issue's reference is an approximation, not an exact value.
+      interaction). That reference is an approximation, not an exact value.
     - The periodic box raises one sphere's drag by 1.413 (point-force theory for the mapped
       radius; measured 1.333 at d/δx = 10), the symmetric pair (net force 0, no backflow) only by
       6–10 % at ζ/d = 0.1–1.5. Dividing F_lub by the box F_St (reading 1, the records) lowers the
@@ -752,7 +751,7 @@ def gradient_to_lu(G_si, units: LatticeUnits):
 
 class AttachmentCell:
     """Reduced test-cell section of §3.4: one rectangular ridge pair (a/d = ``a_d``, length 1d,
-    centred at z = l/2) in a channel of width w (recessed plane to opposing ridge, DESIGN §3),
+    centred at z = l/2) in a channel of width w (recessed plane to opposing ridge, docs/design.md §3),
     periodic over h in y and l in z, at d/δx = ``resolution``. The particle-free flow at a
     reference gradient is developed once (``develop``) and scaled linearly with G for each run
     (Stokes flow; the particle's own disturbance develops within each run)."""
@@ -908,7 +907,7 @@ def figure11_attachment(hamakers=FIG11_HAMAKER, w_ds=FIG11_WD, diameters=FIG11_D
     Stokes-flow drag and F_a are both ∝ d, so only fluid inertia makes ⟨v⟩* fall with d). Torque
     not applied. The paper's range 0.017–0.202 m s⁻¹ is in details.
 
-    Figure 11(b) scaling (issue 5 review): F_a,p-w/d is constant to 1e-4 over d = 5–10 µm (all
+    Figure 11(b) scaling: F_a,p-w/d is constant to 1e-4 over d = 5–10 µm (all
     DLVO terms are Derjaguin, ∝ R) and at fixed w/d, a/d the Stokes drag is ∝ μ d ⟨v⟩, so
     ⟨v⟩* cannot depend on d in Stokes flow. The paper's explanation (drag "quadratic with both d
     and the channel velocity", an inertial drag) would give ⟨v⟩* ∝ d^-1/2, −29 % from 5 to 10 µm
@@ -977,7 +976,7 @@ def figure11_fine() -> list[Record]:
 @register(GROUP, quick=False)
 def figure11_bracket(w_d=1.8, hamaker=8.4e-21, factor=3.0, horizon_visc=2.5, resolution=10,
                      h_d=2.0, l_d=3.0) -> Record:
-    """Short check of the §3.4 set-up (two runs, ≈ 20–30 s: in the full set, not the quick one):
+    """Short check of the §3.4 set-up (two coupled runs: in the full set, not the quick one):
     at ⟨v⟩ = estimate/``factor`` the particle stays attached
     and at estimate·``factor`` it is detached (estimate from the figure 7 torque balance). Passed
     when both hold."""

@@ -1,4 +1,4 @@
-"""Verification cases of the DEM and DLVO half (issue 4): table 1, figure 4, restitution and Hertz
+"""Verification cases of the DEM and DLVO half: table 1, figure 4, restitution and Hertz
 contact time, Coulomb friction, figure 5 (n_sub), cell lists vs brute force, hard cases.
 
 Stand-alone: no LBM. Where a case needs the fluid's damping it uses the Stokes drag
@@ -42,7 +42,7 @@ def Record(name, group, value, reference, tolerance, units, passed, details=None
     return _Record(name, group, float(value), float(reference), float(tolerance), units,
                    bool(passed), _clean(details or {}), bool(report_only), str(note))
 
-# The paper's scene (DESIGN §3): water, d = 5 µm, d/δx = 10, ν* = 1/6.
+# The paper's scene (docs/design.md §3): water, d = 5 µm, d/δx = 10, ν* = 1/6.
 D = 5e-6
 RHO_F = 1000.0
 NU = 1.0e-6
@@ -298,7 +298,7 @@ def coulomb(mu=0.5, tolerance=0.01) -> list[Record]:
 # 5. Figure 5: n_sub needed to resolve a rebound in the primary minimum
 # ----------------------------------------------------------------------------------------------
 FIG5_AD = (70.0, 32.0, 18.0, 9.0, 4.5)  # 32: the stand-alone analogue of the paper's 18 (see report)
-FIG5_NSUB = (1, 2, 3, 4, 8, 16, 32, 100)  # the issue's list plus 16, 32
+FIG5_NSUB = (1, 2, 3, 4, 8, 16, 32, 100)  # sub-step counts of the sweep
 # The paper's reading of figure 5: outcome at high resolution and the n_sub it calls adequate.
 FIG5_PAPER = {70.0: ("trapped", 1), 18.0: ("trapped", 4), 9.0: ("escaped", 8), 4.5: ("escaped", 8)}
 

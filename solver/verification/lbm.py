@@ -1,4 +1,4 @@
-"""Verification cases of the LBM core (issue 3). Each returns :class:`Record` (or a list).
+"""Verification cases of the LBM core. Each returns :class:`Record` (or a list).
 
 All quantities in lattice units (δx = δt = ρ = 1) unless stated. Tolerances are relative unless
 ``units`` says otherwise; each case decides ``passed`` itself and never loosens its tolerance.
@@ -89,7 +89,7 @@ def poiseuille(width: int = 18, tau: float = 1.0, collision: str = "bgk", G: flo
 
 @register("lbm", quick=True)
 def poiseuille_cases() -> list[Record]:
-    """Issue 3 case 1: BGK τ = 1 and TRT τ = 0.6, 1.0, 1.5, 2.5 at w = 18 δx, 1 % tolerance."""
+    """Case 1 of the module docstring: BGK τ = 1 and TRT τ = 0.6, 1.0, 1.5, 2.5 at w = 18 δx, 1 % tolerance."""
     out = [poiseuille(18, 1.0, "bgk")]
     for tau in (0.6, 1.0, 1.5, 2.5):
         out.append(poiseuille(18, tau, "trt"))
@@ -187,7 +187,7 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
     collision) to continue from (its populations are kept, its PSM fields replaced).
 
     What this case measures (investigated 2026-12, BGK τ = 1, linear ε; kernel and an independent
-    numpy implementation of DESIGN §4 agree to 4 digits) — the low K is a property of the
+    numpy implementation of docs/design.md §4.2 agree to 4 digits) — the low K is a property of the
     specified PSM (B2 weighting, NEBB solid operator) at this resolution, not a bug:
 
     * definitions: F_me = G Σ(1 − B) to 1e-6 at steady state (the U change over the last 10 % of
@@ -212,7 +212,7 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
     * the superposition solid operator is worse (K = 3.271, −23.8 % at d = 10). The Guo half-force
       shift inside f^eq_ī(ρ, u) of the NEBB operator (u = (Σfc + F/2)/ρ, as everywhere in the
       code) gives the solid nodes a slip of F/(2ρ); using j/ρ there instead raises K by 0.6 % at
-      d = 10 (1.4 % at d = 6) — an O(δx²) effect, left as DESIGN §4 states it.
+      d = 10 (1.4 % at d = 6) — an O(δx²) effect, left as docs/design.md §4.2 states it.
     * for comparison only (not the specified method): weighting B = ε instead of B2 gives K =
       4.259 (−0.8 %) at d = 10, but −13.5 % at d = 6 and +2.0 % at d = 14 — errors that cancel
       near d = 10, not a cure.

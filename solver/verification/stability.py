@@ -1,4 +1,4 @@
-"""Hard-case stability suite (issue 7, "The hard-case suite"; DESIGN §4–§5).
+"""Hard-case stability suite (docs/design.md §4–§5).
 
 Each case is a public function with its parameters (defaults: the reduced scene stated in its
 docstring) returning :class:`Record` (s) of group ``stability``. A case either
@@ -306,7 +306,7 @@ def adhesion_70_substep(ad_w=70.0, pull=0.6, dem_n_lbm=100_000) -> _Record:
     ``dem_n_lbm`` LBM steps at the paper's n_sub = 1 (ω δt ≈ 2.9 > 2) and at the solver's
     chosen n_sub (DLVO-curvature bound). Pass: n_sub = 1 is unstable (energy growth above 1e-3 of
     the well depth, or thrown out of the well ζ > 2.4σ) and the chosen n_sub is stable. Not
-    reduced (10⁵ steps of one sphere cost < 1 s)."""
+    reduced (one sphere: the paper's full horizon is cheap)."""
     from .dem import hard_case_run, lbm_dt, stokes_coeff, HARD_HAMAKER
     # below the bound vs at the chosen n_sub (single sphere, paper LBM step)
     fa = _dlvo.max_adhesion_force("wall", HARD_HAMAKER, 5e-6)
