@@ -1,4 +1,4 @@
-"""Coupled LBM–DEM verification cases (issue 5, items 1–5): solver/verification/coupled.py.
+"""Coupled LBM–DEM verification cases: solver/verification/coupled.py.
 
 Fast tests run coarse versions (d/δx = 6, small boxes, short horizons) and the formulas; the
 paper-resolution cases (d/δx = 10) are ``@pytest.mark.slow``. Hydrodynamic torque is not applied
@@ -54,7 +54,9 @@ def test_registry_coupled_group():
         assert names.get(base + "_fine") is False
     for base in ("figure3a", "figure3b", "figure4", "figure5"):
         assert names.get(base + "_quick") is True
-    assert names.get("figure11_quick") is False  # two ~10 s runs: full set only
+    assert names.get("figure11_bracket") is False  # two ~10 s runs: full set only
+    # a name ending in _quick is a promise: every such case is in the quick set
+    assert all(quick for name, quick in names.items() if name.endswith("_quick"))
 
 
 def test_lbm_parameters_pass_through():
@@ -169,7 +171,7 @@ def test_figure5_fine():
 
 @pytest.mark.slow
 def test_figure11_bracket():
-    r = C.figure11_quick()
+    r = C.figure11_bracket()
     assert r.passed, r.details
 
 
