@@ -23,8 +23,8 @@ def plan_table(spec: CampaignSpec) -> tuple[dict, list[dict]]:
         derived = model.derive(spec, p.params)
         row.update({k: v for k, v in derived.items() if k not in row})
         cost = getattr(model, "cost_seconds", None)
-        if cost is not None:
-            c = cost(spec, p.params, derived)
+        c = cost(spec, p.params, derived) if cost is not None else None
+        if c is not None:
             row["est_trial_s"] = c
             total_cost += c * spec.trials
         else:
@@ -34,8 +34,12 @@ def plan_table(spec: CampaignSpec) -> tuple[dict, list[dict]]:
         "campaign": spec.name, "model": spec.model,
         "dimensions": " × ".join(f"{'+'.join(g)}({len(grid_values(spec)[g[0]])})" for g in dims(spec)),
         "grid points": len(pts), "trials per point": spec.trials, "trials": len(pts) * spec.trials,
-        "estimated cost": (f"{total_cost:.3g} core-seconds" if have_cost
-                           else "not available (the model provides no cost model yet)"),
+        "estimated cost": (f"{total_cost:.3g} s ({total_cost / 3600:.3g} h) of trial time"
+                           + (f"; {model.COST_BASIS}" if getattr(model, "COST_BASIS", "") else "")
+                           if have_cost else
+                           "not available (no measured step rate for these numerics: "
+                           "clog bench accuracy measures the named tiers)"
+                           if spec.model != "synthetic-logistic" else "not available"),
     }
     if spec.model == "synthetic-logistic":
         info["note"] = "SYNTHETIC statistical model (not a simulation)"

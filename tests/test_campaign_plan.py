@@ -125,3 +125,26 @@ def test_ctrl_c_to_the_process_group_during_worker_start_up_is_clean(tmp_path):
     assert m, err
     assert int(m.group(1)) == len(list((store / "trials").glob("*.json")))
     assert not list((store / "claims").glob("*.claim"))
+
+
+def test_plan_projects_trial_cost_from_the_tiers_measured_step_rate():
+    """est_trial_s = the tier's measured s/step × LBM steps × fluid nodes / those of the bench
+    scene: on the paper's own scene the node ratio is 1, a reduced scene costs less by its node
+    ratio, and custom numerics (no measured rate) say the cost is not available."""
+    from clogcampaign.collect import fidelity_attrs
+    base = "name: c\nseed: 1\ntrials: 3\nscene: {fidelity: %s%s}\ngrid: {w_d: 1.8, G: 8.0e6, phi: 0.1}\n"
+    spec = parse_campaign(base % ("paper", ""))
+    info, rows = plan_table(spec)
+    sps = fidelity_attrs(spec)["fidelity_seconds_per_step"]
+    assert rows[0]["est_trial_s"] == pytest.approx(sps * rows[0]["lbm_steps_estimate"], rel=1e-12)
+    assert info["estimated cost"].startswith(f"{3 * rows[0]['est_trial_s']:.3g} s")
+    small = parse_campaign(base % ("paper", ", h_d: 5"))
+    _, rows_s = plan_table(small)
+    from clogcampaign.models.lbm_dem import build_scene
+    ratio = (build_scene(small, {"w_d": 1.8, "G": 8.0e6, "phi": 0.1}).derived["fluid_nodes"]
+             / build_scene(spec, {"w_d": 1.8, "G": 8.0e6, "phi": 0.1}).derived["fluid_nodes"])
+    assert 0 < ratio < 1
+    assert rows_s[0]["est_trial_s"] == pytest.approx(sps * rows_s[0]["lbm_steps_estimate"] * ratio, rel=1e-12)
+    custom = parse_campaign(base % ("custom", ", resolution: 7"))
+    info_c, rows_c = plan_table(custom)
+    assert "est_trial_s" not in rows_c[0] and info_c["estimated cost"].startswith("not available")

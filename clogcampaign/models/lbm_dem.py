@@ -47,3 +47,23 @@ def run(spec, params: dict, seed: int, checkpoint=None) -> dict:
     ckpt = FileCheckpoint(checkpoint) if checkpoint else None
     result = run_trial(scene, seed, checkpoint=ckpt)
     return result.as_record()
+
+
+#: What :func:`cost_seconds` projects, as ``clog plan`` says it.
+COST_BASIS = ("projected from the tier's measured seconds per coupled step (clog bench accuracy, "
+              "on the paper's reference scene) × each point's LBM steps to D̄ stop × its fluid nodes "
+              "relative to that scene; an upper bound per trial, as a clogged trial stops earlier")
+
+
+def cost_seconds(spec, params: dict, derived: dict) -> float | None:
+    """Projected wall seconds of one trial run to D̄ stop at the tier's measured step rate (see
+    :data:`COST_BASIS`); None when the tier has no measured rate (custom numerics, no budget)."""
+    from solver.verification.accuracy import reference_scene
+    from ..collect import fidelity_attrs
+    sps = fidelity_attrs(spec).get("fidelity_seconds_per_step")
+    if sps is None:
+        return None
+    sc = spec.scene
+    ref_nodes = reference_scene(sc.resolution, sc.collision, sc.tau, sc.precision).derived["fluid_nodes"]
+    nodes = build_scene(spec, params).derived["fluid_nodes"]
+    return float(sps) * float(derived["lbm_steps_estimate"]) * float(nodes) / float(ref_nodes)
