@@ -39,6 +39,30 @@ img{max-width:100%} pre{background:#f4f4f4;padding:.5em;font-size:.8em;overflow-
 """
 
 
+
+def budget_html(text) -> str:
+    """The dataset's ``fidelity_budget`` attribute (JSON of the tier's measured error budget and
+    cost, or a "not measured (why)" sentence) as a small table a reader can scan: one row per
+    verification case with its measured error and units, then the step cost and projection."""
+    import json
+    try:
+        entry = json.loads(str(text))
+    except ValueError:
+        return html.escape(str(text))
+    if not isinstance(entry, dict):
+        return html.escape(str(text))
+    units = entry.get("error_units", {}) or {}
+    rows = [f"<tr><td>{html.escape(str(case))}</td><td>{float(err):.3g}</td>"
+            f"<td>{html.escape(str(units.get(case, '')))}</td></tr>"
+            for case, err in sorted((entry.get("errors") or {}).items()) if err is not None]
+    for key, label, unit in (("seconds_per_step", "cost per coupled step", "s"),
+                             ("projected_trial_hours", "projected reference trial", "h")):
+        if isinstance(entry.get(key), (int, float)):
+            rows.append(f"<tr><td>{label}</td><td>{entry[key]:.3g}</td><td>{unit}</td></tr>")
+    num = ", ".join(f"{k} {entry[k]}" for k in ("resolution", "collision", "tau", "precision") if k in entry)
+    return (f"<table class='budget'><tr><th>measured at {html.escape(num)}</th><th>error / value</th>"
+            "<th>units</th></tr>" + "".join(rows) + "</table>")
+
 def choose_combinations(fits: xr.Dataset, max_combos: int = 4) -> list[dict]:
     """Up to ``max_combos`` combinations (as isel dicts), spread over the grid, fitted ones first."""
     dims = list(fits["phi5"].dims)
@@ -200,7 +224,8 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
     meta["trial counts"] = (f"{counts['total']} ({counts['done']} done, {counts['failed']} failed, "
                       f"{counts['pending']} pending)")
     parts.append("<table>" + "".join(f"<tr><th>{html.escape(k)}</th><td style='text-align:left'>"
-                                     f"{html.escape(str(v))}</td></tr>" for k, v in meta.items())
+                                     + (budget_html(v) if k == "fidelity_budget" else html.escape(str(v)))
+                                     + "</td></tr>" for k, v in meta.items())
                  + "</table>")
     parts.append("<h2>Fits per combination</h2>")
     parts.append(_fmt_table(fits_table(fits)))

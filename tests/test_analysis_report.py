@@ -158,3 +158,18 @@ def test_report_and_readme_give_the_same_bca_coverage(campaign):
     doc = " ".join(str(fits.attrs["flags_doc"]).split())
     pct, n, bca = m.groups()
     assert f"in {n} campaigns" in doc and f"true φ̄5 in {pct} % of campaigns, BCa in {bca} %" in doc
+
+
+def test_fidelity_budget_reads_as_a_table_not_json():
+    """The tier's measured budget (a JSON attribute) is shown as rows a reader can scan."""
+    import json
+    from analysis.report import budget_html
+    entry = {"resolution": 10, "collision": "bgk", "tau": 1.0, "precision": "f64",
+             "errors": {"sphere_drag": 0.12, "poiseuille": 0.00309},
+             "error_units": {"sphere_drag": "relative", "poiseuille": "relative"},
+             "seconds_per_step": 0.0181, "projected_trial_hours": 2.35}
+    out = budget_html(json.dumps(entry))
+    assert "{" not in out and "<table class='budget'>" in out
+    assert "<tr><td>sphere_drag</td><td>0.12</td><td>relative</td></tr>" in out
+    assert "<tr><td>projected reference trial</td><td>2.35</td><td>h</td></tr>" in out
+    assert budget_html("not measured (custom numerics)") == "not measured (custom numerics)"
