@@ -161,25 +161,32 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
         lab = plots.combo_label(fits, idx)
         add(f"fig12_probability_{k}", plots.probability_figure(ds, fits, idx),
             f"Clog fraction N_j/N_t against φ̄ with the fitted log-odds model (4.1) — {lab} "
-            "(cf. figure 12).")
+            "(cf. figure 12). Look at where the fitted curve crosses P = 0.05 and 0.95 against the "
+            "measured fractions.")
         add(f"fig22_ci_band_{k}", plots.ci_band_figure(ds, fits, idx),
-            f"Bootstrap 95 % CI of φ̄ at each P, bars at φ̄5/φ̄95 — {lab} (cf. figure 22).")
+            f"Bootstrap 95 % CI of φ̄ at each P, bars at φ̄5/φ̄95 — {lab} (cf. figure 22). Look at "
+            "the bar widths: a wide bar is where more trials would narrow the answer.")
     ax_names = plots.axes_of(fits) if axes is None else list(axes)
     for a in ax_names:
         add(f"fig13_phi_vs_{_safe(a)}", plots.phi_vs_axis_figure(fits, a),
             f"φ̄5 and φ̄95 against {a} with 95 % CI bars; light: clogging in 5–95 % of cases, dark: "
-            "in at least 95 % (cf. figures 13, 15–21, 23). ▲: no clog up to the largest tested φ̄.")
+            "in at least 95 % (cf. figures 13, 15–21, 23). ▲: no clog up to the largest tested φ̄. "
+            f"Look at how the band moves and widens with {a}.")
     if regime_axes is None and len(ax_names) >= 2:
         regime_axes = (ax_names[0], ax_names[1])
     if regime_axes is not None:
         add("regime_map", plots.regime_map_figure(fits, *regime_axes),
-            f"Regime map of φ̄5 over {regime_axes[0]} × {regime_axes[1]}.")
+            f"Regime map of φ̄5 over {regime_axes[0]} × {regime_axes[1]}. Look at where φ̄5 is "
+            "low: there a dilute suspension already clogs.")
     ts_idx = combos[0] if combos else {}
     add("fig8_9_timeseries", plots.timeseries_figure(ds, {k: v for k, v in ts_idx.items()}),
         "⟨v⟩ of moving particles against D̄ (cf. figure 8) and cumulative exits against time "
-        "(cf. figure 9) of chosen trials.")
+        "(cf. figure 9) of chosen trials. Look for the exit rate falling before a clog "
+        "(arches propagating) and ⟨v⟩ dropping to zero at it.")
     add("fig2_dlvo", plots.dlvo_figure(ds), "Total DLVO force F_e against separation ζ for the "
-        "campaign's Hamaker constants (table 1's when the campaign has none) (cf. figure 2).")
+        "campaign's Hamaker constants (table 1's when the campaign has none) (cf. figure 2). Look "
+        "at the depth of the attractive minimum and the height of any barrier before it: they "
+        "decide whether a particle touching a wall or another particle stays there.")
 
     tag = plots.provenance_tag(ds.attrs)
     parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'>",
@@ -261,7 +268,8 @@ def write_report(ds: xr.Dataset, fits: xr.Dataset, out_dir: pathlib.Path, *, max
             for k, idx in enumerate(shown):
                 add(f"survival_{k}", plots.survival_figure(ds, sv, idx),
                     "P(clog) for other run lengths from the exponential time-to-clog model "
-                    f"(right-censored at the stop) — {plots.combo_label(fits, idx)}.")
+                    f"(right-censored at the stop) — {plots.combo_label(fits, idx)}. Look at how "
+                    "much P(clog) would change with a longer or shorter run than D̄ stop.")
             if len(combos) > len(shown):
                 parts.append(f"<p>Survival figures are drawn for the first {len(shown)} of the "
                              f"{len(combos)} combinations shown above, to keep the report short; "

@@ -173,3 +173,13 @@ def test_fidelity_budget_reads_as_a_table_not_json():
     assert "<tr><td>sphere_drag</td><td>0.12</td><td>relative</td></tr>" in out
     assert "<tr><td>projected reference trial</td><td>2.35</td><td>h</td></tr>" in out
     assert budget_html("not measured (custom numerics)") == "not measured (custom numerics)"
+
+
+def test_every_figure_caption_says_what_to_look_at(campaign, tmp_path):
+    """Each figure of the generated page has a caption with a sentence on what to look at."""
+    import re
+    ds, fits = campaign
+    text = write_report(ds, fits, tmp_path / "cap", max_combos=2).read_text(encoding="utf-8")
+    caps = re.findall(r"<figcaption>(.*?)</figcaption>", text, flags=re.S)
+    assert len(caps) >= 9 and text.count("<figure") == len(caps)
+    assert [c for c in caps if "Look " not in c] == []
