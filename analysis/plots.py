@@ -192,6 +192,12 @@ def ci_band_figure(ds, fits, idx: dict | None = None, n_boot=None, seed=None):
         win = _phi_window(x)
         ax.fill_betweenx(Pg[ok], np.clip(lo[ok], *win), np.clip(hi[ok], *win), color=LIGHT,
                          alpha=0.7, label="95 % CI of φ̄ at P")
+        cut_lo, cut_hi = ok & (lo < win[0]), ok & (hi > win[1])
+        if cut_lo.any() or cut_hi.any():      # the band runs past the axis: mark where it is cut
+            ax.plot(np.full(cut_lo.sum(), win[0]), Pg[cut_lo], "<", color=DARK, ms=3, clip_on=False,
+                    label="CI cut at the axis (runs beyond the physical φ̄ range)")
+            ax.plot(np.full(cut_hi.sum(), win[1]), Pg[cut_hi], ">", color=DARK, ms=3, clip_on=False,
+                    label=None if cut_lo.any() else "CI cut at the axis (runs beyond the physical φ̄ range)")
         curve = (logit(Pg) - b0) / b1
         inside = (curve >= win[0]) & (curve <= win[1])
         ax.plot(curve[inside], Pg[inside], "-", color=DARK, label="log-odds fit (4.1)")

@@ -112,8 +112,11 @@ def test_figures_keep_to_the_physical_range_and_mark_what_is_not_measured(wide):
         fig = plots.probability_figure(ds, f, {"w_d": k})
         lo, hi = fig.axes[0].get_xlim()
         assert -0.02 <= lo <= 0.0 and 0.36 <= hi <= 0.38, (k, lo, hi)
-    txt = " ".join(t.get_text() for t in plots.ci_band_figure(ds, f, {"w_d": 0}).axes[0].texts)
+    fig = plots.ci_band_figure(ds, f, {"w_d": 0})
+    txt = " ".join(t.get_text() for t in fig.axes[0].texts)
     assert "censored" in txt
+    # the wide transition's CI band runs past the physical range: it is marked where it is cut
+    assert any("CI cut at the axis" in t for t in _legend(fig.axes[0]))
     fig = plots.regime_map_figure(f, "w_d", "w_d", var="phi95")
     assert any("censored" in t for t in _legend(fig.axes[0]))
     plt.close("all")
