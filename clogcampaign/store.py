@@ -88,9 +88,12 @@ class Store:
         Raises CampaignError naming the first difference unless ``force_new``. Writes nothing.
         """
         if not self.exists():
-            if self.root.exists() and any(self.root.iterdir()):
+            if not (self.root.exists() and any(self.root.iterdir())):
+                return "new"
+            # non-empty: either not a store, or another runner's store renamed into place
+            # between the two looks (the rename is atomic, so a second look tells them apart)
+            if not self.exists():
                 raise CampaignError("--store", f"{self.root} exists and is not a campaign store")
-            return "new"
         old_hash = (self.root / "campaign.sha256").read_text().split()[0]
         if old_hash == text_hash(text):
             return "same"
