@@ -36,6 +36,12 @@ def test_near_shortcut_step_bit_identical_to_workspace_for_all(monkeypatch):
         sysms.append(tr.system)
     a, b = sysms
     assert a.state.n > 10 and np.array_equal(a.state.position, b.state.position)
+    seen = {}       # B, u_s and Σε as each system's LBM step sees them (zeroed at the step's end)
+    for name, s in (("a", a), ("b", b)):
+        def lbm_step(n=1, s=s, name=name, step=s.fluid.step):
+            seen[name] = (s.fluid.B.copy(), s.fluid.us.copy())
+            step(n)
+        monkeypatch.setattr(s.fluid, "step", lbm_step)
 
     def step_b(k):
         with monkeypatch.context() as mp:
@@ -48,8 +54,9 @@ def test_near_shortcut_step_bit_identical_to_workspace_for_all(monkeypatch):
         if block == 0:              # a particle leaves the map: its nodes must be cleared
             for s in (a, b):
                 s.state.alive[3] = 0
-        assert np.array_equal(a.fluid.B, b.fluid.B)
-        assert np.array_equal(a.fluid.us, b.fluid.us)
+        assert np.array_equal(seen["a"][0], seen["b"][0]) and seen["a"][0].any()
+        assert np.array_equal(seen["a"][1], seen["b"][1])
+        assert np.array_equal(a.psm_weight(), seen["a"][0])     # rebuilt from the map, same bits
         assert np.array_equal(a.hydro_force_si, b.hydro_force_si)
         assert np.array_equal(a.state.position, b.state.position)
         assert np.array_equal(np.stack(a.fluid.f), np.stack(b.fluid.f))
@@ -57,10 +64,9 @@ def test_near_shortcut_step_bit_identical_to_workspace_for_all(monkeypatch):
     m = a._map
     assert (m.near > 0).any() and (m.near == 0).any()          # both scatter paths exercised
     assert ((m.share > 0) & (m.share < 1)).any()                # shared nodes present
-    # nothing outside the current map holds B or u_s; the workspace is zero off near nodes
+    # the LBM saw B and u_s only on the current map's nodes; after the step nothing holds them
     outside = np.ones(a.grid.size, bool)
     outside[m.node] = False
-    assert not a.fluid.B.reshape(-1)[outside].any()
-    assert not a.fluid.us.reshape(3, -1)[:, outside].any()
-    a._clear_map()
+    assert not seen["a"][0].reshape(-1)[outside].any()
+    assert not seen["a"][1].reshape(3, -1)[:, outside].any()
     assert not a.coupler.eps_sum.any() and not a.fluid.B.any() and not a.fluid.us.any()

@@ -451,3 +451,53 @@ def test_wrapped_axis_needs_one_visiting_diameter():
         build_node_map([(4.0, 3.5, 4.0)], R, NodeGrid(8, 7, 8), method="exact")
     with pytest.raises(ParameterError, match="^l"):
         build_node_map([(4.0, 4.0, 3.5)], R, NodeGrid(8, 8, 6))
+
+
+@pytest.mark.parametrize("layout", ["last", "first"])
+def test_gather_and_clear_is_gather_then_clear_bit_for_bit(layout):
+    """The step's fused end pass gives the force and torque bits of gather() and leaves B, u_s and
+    the Σε workspace as clear() does (zero everywhere), with shared nodes and a wrapped particle."""
+    rng = np.random.default_rng(11)
+    pos = np.array([[8.0, 1.0, 9.0], [9.0, 6.5, 12.0], [9.5, 9.0, 13.0], [12.0, 12.0, 23.5]])
+    vel, omg = rng.standard_normal((4, 3)) * 1e-3, rng.standard_normal((4, 3)) * 1e-4
+    F = rng.standard_normal(GRID.shape + (3,))
+    if layout == "first":
+        F = np.ascontiguousarray(np.moveaxis(F, -1, 0))
+    res = []
+    for fused in (False, True):
+        cp = Coupler(GRID, 1.0)
+        m = build_node_map(pos, 4.0, GRID)
+        B, us = _fields(GRID, layout)
+        cp.scatter(m, vel, omg, B, us)
+        assert (m.near == 1).any() and ((m.share > 0) & (m.share < 1)).any()
+        eps = cp.solid_fraction()
+        if fused:
+            ft = cp.gather_and_clear(m, F, B, us)
+        else:
+            ft = cp.gather(m, F)
+            cp.clear(m, B, us)
+        assert not B.any() and not us.any() and not cp.eps_sum.any()
+        res.append(ft)
+    assert np.array_equal(res[0][0], res[1][0]) and np.array_equal(res[0][1], res[1][1])
+    assert np.array_equal(cp.solid_fraction(), eps)      # the map's ε stays readable
+    cp.forget(m)
+    assert not cp.solid_fraction().any()
+
+
+def test_wall_lines_mask_read_only_where_walls_are():
+    """Reading the wall mask only on lines that hold a wall node gives the map of reading it
+    everywhere (ε = 0 on wall nodes, elsewhere untouched)."""
+    from solver.coupling.mapping import wall_lines_of
+    mask = np.zeros(GRID.shape, dtype=np.uint8)
+    mask[:2] = 1
+    mask[5, 3:7, 10:13] = 1                      # a ridge-like block on a few lines
+    wl = wall_lines_of(mask, GRID)
+    assert wl.sum() == 2 * GRID.ny + 4
+    pos = np.array([[5.0, 5.0, 11.0], [3.0, 15.0, 12.0]])
+    a = build_node_map(pos, 4.0, GRID, solid_mask=mask)
+    b = build_node_map(pos, 4.0, GRID, solid_mask=mask, wall_lines=wl)
+    assert np.array_equal(a.eps, b.eps) and np.array_equal(a.node, b.node)
+    assert np.all(a.eps[mask.reshape(-1)[a.node] == 1] == 0.0)
+    assert (a.eps[mask.reshape(-1)[a.node] == 0] > 0).any()
+    with pytest.raises(ParameterError, match="wall_lines"):
+        build_node_map(pos, 4.0, GRID, solid_mask=mask, wall_lines=wl[:-1])

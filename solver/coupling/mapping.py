@@ -235,7 +235,7 @@ def _segments(p, pos, rad, nx, ny, nz, ox, pz, method, write, s0, e0,
 
 
 @njit(cache=True)
-def _build(pos, rad, nx, ny, nz, ox, pz, method, nsub, mask, use_mask):
+def _build(pos, rad, nx, ny, nz, ox, pz, method, nsub, mask, use_mask, wall_lines):
     """Serial on purpose: the whole build is O(entries), cheaper than a parallel region entered
     right after the LBM's parallel kernel (its worker threads have to be rescheduled;
     docs/perf-notes.md); see ``Coupler``."""
@@ -271,9 +271,10 @@ def _build(pos, rad, nx, ny, nz, ox, pz, method, nsub, mask, use_mask):
             e0 = seg_start[s]
             base = seg_base[s]
             k0 = seg_k0[s]
+            walls = use_mask and wall_lines[base // nz] != 0
             for q in range(seg_len[s]):
                 e = eps_node(dx, dy, dz0 + q, R, method, nsub)
-                if use_mask:
+                if walls:
                     k = k0 + q
                     if pz:
                         k = _wrap(k, nz)
@@ -513,6 +514,62 @@ def _gather(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, 
 
 
 @njit(cache=True)
+def _gather_clear(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, ns, cs,
+                  near, eps_field, B, us):
+    """:func:`_gather` (same arithmetic, same order: the same bits) and :func:`_clear_fields` in
+    one pass over the mapped nodes. Right after the LBM step every one of these nodes is out of
+    cache (the step streamed the whole lattice through it); one pass fetches its F, B and u_s
+    lines together instead of in two separate passes."""
+    n = seg_ptr.shape[0] - 1
+    force = np.zeros((n, 3))
+    torque = np.zeros((n, 3))
+    for p in range(n):
+        clr = near[p] != 0
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        tx = 0.0
+        ty = 0.0
+        tz = 0.0
+        for s in range(seg_ptr[p], seg_ptr[p + 1]):
+            base = seg_base[s]
+            k0 = seg_k0[s]
+            e0 = seg_start[s]
+            rx = seg_d[s, 0]
+            ry = seg_d[s, 1]
+            rz0 = seg_d[s, 2]
+            wrap = pz and (k0 < 0 or k0 + seg_len[s] > nz)
+            for q in range(seg_len[s]):
+                m = base + (_wrap(k0 + q, nz) if wrap else k0 + q)
+                if clr:
+                    eps_field[m] = 0.0
+                B[m] = 0.0
+                us[m * ns] = 0.0
+                us[m * ns + cs] = 0.0
+                us[m * ns + 2 * cs] = 0.0
+                sh = w[e0 + q]
+                if sh == 0.0:          # ε = 0 entry: B = 0 there, the LBM's F is not valid
+                    continue
+                gx = sh * F[m * ns]
+                gy = sh * F[m * ns + cs]
+                gz = sh * F[m * ns + 2 * cs]
+                rz = rz0 + q
+                fx += gx
+                fy += gy
+                fz += gz
+                tx += ry * gz - rz * gy
+                ty += rz * gx - rx * gz
+                tz += rx * gy - ry * gx
+        force[p, 0] = fx
+        force[p, 1] = fy
+        force[p, 2] = fz
+        torque[p, 0] = tx
+        torque[p, 1] = ty
+        torque[p, 2] = tz
+    return force, torque
+
+
+@njit(cache=True)
 def _clear(seg_base, seg_k0, seg_len, nz, pz, arr, ns, cs, ncomp):
     """Zero ``ncomp`` components (stride cs) of arr at every mapped node (node stride ns)."""
     for s in range(seg_base.shape[0]):
@@ -551,14 +608,23 @@ def _clear_fields(seg_ptr, seg_base, seg_k0, seg_len, nz, pz, near, eps_field, B
 # ------------------------------------------------------------------------------------------
 # public API
 # ------------------------------------------------------------------------------------------
+def wall_lines_of(solid_mask, grid: NodeGrid) -> np.ndarray:
+    """Per (x, y) line (index i*ny + j), 1 if the line holds a wall node of ``solid_mask``: the
+    lines on which :func:`build_node_map` has to look at the mask at all."""
+    mask = np.asarray(solid_mask).reshape(grid.nx * grid.ny, grid.nz)
+    return np.ascontiguousarray(mask.any(axis=1), dtype=np.uint8)
+
+
 def build_node_map(pos_lu, radius_lu, grid: NodeGrid, *, method: str = "linear", n_sub: int = 8,
-                   solid_mask=None) -> NodeMap:
+                   solid_mask=None, wall_lines=None) -> NodeMap:
     """Per-particle node lists (line segments) with each particle's own ε.
 
     ``pos_lu`` (n, 3): centres in lattice units (lower recessed plane at x = 0; y may lie outside
     [0, ny), it wraps). ``radius_lu``: scalar or (n,). ``method``: "linear" or "exact"
     (``n_sub``³ sub-points per node). ``solid_mask`` (optional, grid.shape or flat, truthy = wall
-    node): such nodes get ε = 0 (the LBM does no PSM work on wall nodes).
+    node): such nodes get ε = 0 (the LBM does no PSM work on wall nodes). ``wall_lines``: that
+    mask's :func:`wall_lines_of`, precomputed by a caller that maps every step (else computed
+    here); the mask is read only on those lines.
     """
     if method not in METHODS:
         raise ParameterError("coupling.mapping", f"method must be one of {sorted(METHODS)}, got {method!r}")
@@ -580,14 +646,17 @@ def build_node_map(pos_lu, radius_lu, grid: NodeGrid, *, method: str = "linear",
             raise ParameterError("l", f"nz = {grid.nz} nodes is too small for particles of radius "
                                       f"{rad.max():g} δx (need > {span:g})")
     if solid_mask is None:
-        mask, use_mask = np.zeros(1, dtype=np.uint8), False
+        mask, use_mask, wl = np.zeros(1, dtype=np.uint8), False, np.zeros(1, dtype=np.uint8)
     else:
         mask = np.ascontiguousarray(solid_mask).reshape(-1).astype(np.uint8, copy=False)
         if mask.size != grid.size:
             raise ParameterError("coupling.solid_mask", f"has {mask.size} nodes, grid has {grid.size}")
         use_mask = True
+        wl = wall_lines_of(mask, grid) if wall_lines is None else wall_lines
+        if wl.shape != (grid.nx * grid.ny,) or wl.dtype != np.uint8:
+            raise ParameterError("coupling.wall_lines", f"must be uint8 of shape ({grid.nx * grid.ny},)")
     out = _build(pos, rad, int(grid.nx), int(grid.ny), int(grid.nz), float(grid.o_x),
-                 bool(grid.periodic_z), METHODS[method], int(n_sub), mask, use_mask)
+                 bool(grid.periodic_z), METHODS[method], int(n_sub), mask, use_mask, wl)
     near = _near_flags(pos, rad, METHODS[method], int(grid.ny), int(grid.nz), bool(grid.periodic_z))
     return NodeMap(*out, np.full(len(out[-1]), np.nan), int(grid.nz), bool(grid.periodic_z), near)
 
@@ -659,6 +728,19 @@ class Coupler:
             raise ParameterError("coupling", "gather() before scatter(): shares are not set")
         return _gather(*_segs(nmap), nmap.share, nmap.nz, nmap.periodic_z, Ff, ns, cs)
 
+    def gather_and_clear(self, nmap: NodeMap, F_node, B, u_s) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`gather` and then :meth:`clear` of (B, u_s) and the workspace, in one pass (the
+        same force and torque bits as ``gather``). For the step's end: B and u_s are zero at the
+        map's nodes afterwards, and :meth:`solid_fraction` still gives this map's ε."""
+        Ff, ns, cs = _flat_vector(F_node, self.grid, "F_node")
+        if nmap.n_entries and np.isnan(nmap.share[0]):
+            raise ParameterError("coupling", "gather() before scatter(): shares are not set")
+        usf, uns, ucs = _flat_vector(u_s, self.grid, "u_s")
+        if (uns, ucs) != (ns, cs):
+            raise ParameterError("u_s", "must have the layout of F_node (component first or last)")
+        return _gather_clear(*_segs(nmap), nmap.share, nmap.nz, nmap.periodic_z, Ff, ns, cs,
+                             nmap.near, self.eps_sum, _flat_scalar(B, self.grid, "B"), usf)
+
     def local_fluid_velocity(self, nmap: NodeMap, u) -> np.ndarray:
         """ε-weighted mean of a node field ``u`` (e.g. the fluid velocity, lattice units) over each
         particle's nodes, (n, 3): the "local fluid velocity" a new particle starts with. Use a map
@@ -688,6 +770,11 @@ class Coupler:
             else:
                 f, ns, cs = _flat_vector(a, self.grid, "array")
                 _clear(*segs, f, ns, cs, 3)
+
+    def forget(self, nmap: NodeMap) -> None:
+        """``nmap`` is no longer the last map (after :meth:`gather_and_clear` has cleared it)."""
+        if self._last is nmap:
+            self._last = None
 
     def solid_fraction(self) -> np.ndarray:
         """Dense ε = min(Σε, 1), shape grid.shape, of the last scattered map (a new array, summed

@@ -39,16 +39,18 @@ n_sub=1, ...)``
 ``step(n=1) -> removed`` (indices into ``dem.state`` removed past the outlet during these steps).
 Per LBM step:
 
-1. clear the previous step's B, u_s (and the Σε workspace) at the nodes it mapped (one pass),
-   and drop its PSM line flags;
+1. drop the previous step's PSM line flags (its B, u_s and Σε workspace were zeroed in its
+   step 4);
 2. map the particles present (``alive``) to nodes: ε per node (linear or exact), skipping wall
-   nodes; scatter B(ε, τ) and the ε-weighted solid velocity u_s = v + ω × r (lattice units; the
+   nodes (the wall mask is read only on lines that hold wall nodes); scatter B(ε, τ) and the ε-weighted solid velocity u_s = v + ω × r (lattice units; the
    Σε workspace only for particles whose node sets can overlap, ``NodeMap.near``);
    set the LBM's per-(x, y)-line PSM flag on just the lines the map touches (never a rescan of
    the domain);
 3. one LBM step (fused stream–collide; PSM collision where B > 0);
 4. gather the per-node momentum exchange into each particle's hydrodynamic force and torque
-   (split by ε share at shared nodes), convert to SI; add ``body_force_per_volume_si`` × V_p and
+   (split by ε share at shared nodes) and, in the same pass, zero B, u_s and the workspace at
+   the mapped nodes (right after the LBM step they are all out of cache: one pass fetches them
+   once); convert to SI; add ``body_force_per_volume_si`` × V_p and
    ``extra_force``;
 5. ``n_sub`` velocity-Verlet DEM sub-steps of δt/n_sub with that force (and torque if
    ``apply_torque``) held; particles reaching z ≥ l are removed with their exit time.
@@ -58,8 +60,8 @@ nodes, in serial compiled loops (a parallel region entered between the LBM's par
 costs more than the loops themselves; docs/perf-notes.md); the DEM visits the state's
 particles (call :meth:`compact` to drop removed ones). The state ``hydro_force_si`` / ``hydro_torque_si`` ((n, 3), rows of ``dem.state``; 0 for removed
 particles) hold the last step's gathered values; ``n_steps`` counts LBM steps, ``t_si`` = the
-DEM time. With ``timing=True``, ``timers`` accumulates wall seconds per phase: "map" (clear +
-build + scatter + flags), "lbm", "gather", "dem".
+DEM time. With ``timing=True``, ``timers`` accumulates wall seconds per phase: "map" (build +
+scatter + flags), "lbm", "gather" (gather + clear), "dem".
 
 Other methods: :meth:`add_particles` (append a ParticleState), :meth:`compact` (drop removed
 particles, remapping contact-history partners), :meth:`fluid_velocity_si`,
@@ -77,13 +79,14 @@ import time
 import numpy as np
 from numba import njit
 
-from solver.coupling.mapping import Coupler, NodeGrid, build_node_map, METHODS
+from solver.coupling.mapping import Coupler, NodeGrid, build_node_map, wall_lines_of, METHODS
 from solver.dem.sphere import sphere_volume
 from solver.coupling.units import LatticeUnits
 from solver.dem import DEM, DEMParams, Geometry, append_particles
 from solver.dem.state import EMPTY, ParticleState
 from solver.errors import ParameterError
 from solver.lbm.fluid import Fluid
+from solver.lbm.psm import b_from_eps
 
 _PHASES = ("map", "lbm", "gather", "dem")
 
@@ -193,7 +196,9 @@ class CoupledSystem:
         self.timers = {k: 0.0 for k in _PHASES}
         self.n_steps = 0
         self._flags = _LineFlags(fluid)
-        self._map = None
+        self._wall_lines = wall_lines_of(fluid.solid, self.grid)
+        self._map = None             # the last step's node map (its ε: solid_fraction)
+        self._map_on_fluid = False   # whether its B, u_s are still on the fluid
         n = dem.state.n
         self.hydro_force_si = np.zeros((n, 3))
         self.hydro_torque_si = np.zeros((n, 3))
@@ -273,7 +278,7 @@ class CoupledSystem:
             _, u_lu = self.fluid.fields()
         m = build_node_map(self.units.length_to_lu(pos), self._lattice_radius(radius_si),
                            self.grid, method=self.method, n_sub=self.exact_n_sub,
-                           solid_mask=self.fluid.solid)
+                           solid_mask=self.fluid.solid, wall_lines=self._wall_lines)
         return self.units.velocity_to_si(self.coupler.local_fluid_velocity(m, u_lu))
 
     def _lattice_radius(self, radius_si):
@@ -285,11 +290,22 @@ class CoupledSystem:
         """Dense ε = min(Σε, 1) of the last step's map (nx, ny, nz)."""
         return self.coupler.solid_fraction()
 
+    def psm_weight(self) -> np.ndarray:
+        """Dense B(ε, τ) the last LBM step used (nx, ny, nz), rebuilt from the last map's ε
+        (the fluid's own ``B`` is zeroed at the end of each step)."""
+        out = np.zeros(self.grid.shape)
+        b_from_eps(self.coupler.solid_fraction(), self.fluid.tau, out)
+        return out
+
     # ------------------------------------------------------------------ time step
     def _clear_map(self):
         if self._map is not None:
-            self.coupler.clear(self._map, self.fluid.B, self.fluid.us)
-            self._map = None
+            if self._map_on_fluid:
+                self.coupler.clear(self._map, self.fluid.B, self.fluid.us)
+            else:
+                self.coupler.forget(self._map)
+        self._map = None
+        self._map_on_fluid = False
 
     def step(self, n: int = 1) -> np.ndarray:
         """Advance ``n`` coupled LBM steps (module docstring); indices removed at the outlet."""
@@ -312,11 +328,13 @@ class CoupledSystem:
         if len(live):
             pos_lu = s.position[live] / u.dx_si
             m = build_node_map(pos_lu, self._lattice_radius(s.radius[live]), self.grid,
-                               method=self.method, n_sub=self.exact_n_sub, solid_mask=fluid.solid)
+                               method=self.method, n_sub=self.exact_n_sub, solid_mask=fluid.solid,
+                               wall_lines=self._wall_lines)
             vel_lu = s.velocity[live] * (u.dt_si / u.dx_si)
             om_lu = s.omega[live] * u.dt_si
             self.coupler.scatter(m, vel_lu, om_lu, fluid.B, fluid.us)
             self._map = m
+            self._map_on_fluid = True
             self._flags.apply_map(m, self.grid.nz)
         else:
             self._flags.apply(np.zeros(0, dtype=np.int64))
@@ -334,7 +352,8 @@ class CoupledSystem:
         self.hydro_force_si[...] = 0.0
         self.hydro_torque_si[...] = 0.0
         if len(live):
-            F_lu, T_lu = self.coupler.gather(self._map, fluid.force)
+            F_lu, T_lu = self.coupler.gather_and_clear(self._map, fluid.force, fluid.B, fluid.us)
+            self._map_on_fluid = False
             self.hydro_force_si[live] = F_lu * u.force_scale
             self.hydro_torque_si[live] = T_lu * u.torque_scale
         f_ext = self.hydro_force_si.copy()

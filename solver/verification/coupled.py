@@ -302,7 +302,7 @@ def single_sphere_drag(u_si, resolution=10, box_d=(10, 5, 5), d=D, steady_viscou
         fx = cs.hydro_force_si[0, 0]
         F.append(fx)
         # momentum balance: the fluid received −F_h; give it +F_h back uniformly
-        w = float(np.sum(1.0 - cs.fluid.B))
+        w = float(np.sum(1.0 - cs.psm_weight()))
         cs.fluid.body_force = np.array([fx / u.force_scale / w, 0.0, 0.0])
     F = np.array(F)
     return float(-F[-n_cross:].mean()), F
