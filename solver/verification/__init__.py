@@ -10,7 +10,8 @@ from .registry import Record, register, cases, run_cases, GROUPS  # noqa: F401
 # Case modules register themselves on import. A group whose module is not present yet is skipped.
 import importlib as _importlib
 
-for _mod in ("lbm", "dem", "coupled", "stability", "hydrodynamic_radius", "lbmpy_psm", "arch_hold"):
+for _mod in ("lbm", "dem", "coupled", "stability", "hydrodynamic_radius", "lbmpy_psm", "arch_hold",
+             "precision"):
     try:
         _importlib.import_module(f"{__name__}.{_mod}")
     except ModuleNotFoundError as _exc:  # only the case module itself may be missing

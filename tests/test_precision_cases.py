@@ -1,0 +1,35 @@
+"""The f32 bars (solver.verification.precision): the outcome comparison rule and a short run of
+the mass-drift case's machinery (the full 5·10⁵-step record is `clog verify --only stability`)."""
+import math
+from types import SimpleNamespace
+
+import numba
+import pytest
+
+from solver.verification.precision import compare_outcomes, f32_mass_drift, MASS_DRIFT_BAR
+
+
+def _r(status="done", clogged=True, D=40.0):
+    return SimpleNamespace(status=status, clogged=clogged, D_clog=D if clogged else math.nan)
+
+
+def test_outcomes_agree_only_with_same_outcome_and_D_clog_within_one_percent():
+    assert compare_outcomes(_r(D=40.0), _r(D=40.3))["agree"]            # 0.75 %
+    c = compare_outcomes(_r(D=40.0), _r(D=40.5))                          # 1.25 %
+    assert not c["agree"] and c["D_clog_rel_diff"] == pytest.approx(0.0125)
+    assert compare_outcomes(_r(clogged=False), _r(clogged=False))["agree"]
+    assert not compare_outcomes(_r(clogged=True), _r(clogged=False))["agree"]
+    assert not compare_outcomes(_r(status="failed"), _r())["agree"]      # a failure is no outcome
+
+
+def test_f32_mass_drift_case_reads_the_drift_over_its_horizon():
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        rec = f32_mass_drift(steps=300, scene={"health_every": 100})
+    finally:
+        numba.set_num_threads(old)
+    d = rec.details
+    assert d["ran_horizon"] and d["steps"] == 300 and d["checks"] >= 3
+    assert d["scene"]["precision"] == "f32" and rec.tolerance == MASS_DRIFT_BAR
+    assert 0.0 <= rec.value < 1e-3 and rec.passed == (rec.value <= MASS_DRIFT_BAR)
