@@ -120,9 +120,10 @@ def _ref_step(f, solid, B, us, F, omega_plus, omega_minus, superpose=False):
     return new, force
 
 
-@pytest.mark.parametrize("collision,superpose,dtype", [
-    ("trt", False, np.float64), ("bgk", True, np.float64), ("trt", False, np.float32)])
-def test_aa_kernel_matches_reference(collision, superpose, dtype):
+@pytest.mark.parametrize("collision,superpose,dtype,merge_gap", [
+    ("trt", False, np.float64, 0), ("bgk", True, np.float64, 0), ("trt", False, np.float32, 0),
+    ("bgk", False, np.float64, 8)])
+def test_aa_kernel_matches_reference(collision, superpose, dtype, merge_gap):
     rng = np.random.default_rng(3)
     shape = (9, 6, 11)
     solid = np.zeros(shape, np.uint8)
@@ -135,6 +136,7 @@ def test_aa_kernel_matches_reference(collision, superpose, dtype):
                superposition=superpose, dtype=dtype)
     eps, B, us = sphere_fields(shape, [(4.0, 3.0, 7.5)], 2.2, tau, origin_x=1.0, periodic_x=False,
                                velocities=[(0.01, -0.005, 0.02)])
+    fl.psm_merge_gap = merge_gap
     fl.set_psm(eps=eps, us=us)
     u0 = 0.02 * rng.standard_normal((3,) + shape)
     fl.initialise(1.0 + 0.01 * rng.standard_normal(shape), u0)
@@ -224,3 +226,24 @@ def test_skip_wall_nodes_off_gives_same_fluid():
     assert np.abs(out[0][0] - out[1][0]).max() < 1e-14
     assert np.abs(out[0][1] - out[1][1]).max() < 1e-14 * max(np.abs(out[0][1]).max(), 1e-12) + 1e-18
     assert np.allclose(out[0][2], out[1][2], rtol=1e-12, atol=0)
+
+
+def test_short_fluid_gaps_merged_into_psm_runs_give_the_fluid_result():
+    """Fluid runs of ≤ psm_merge_gap nodes between PSM runs go through the PSM update with B = 0:
+    fewer runs, the same populations to round-off (1e-15 absolute) and the same force where B > 0."""
+    shape = (8, 6, 40)
+    tau = 1.0
+    centres = [(4.0, 3.0, 6.0), (4.0, 3.0, 13.5), (4.0, 3.0, 21.0), (4.0, 3.0, 32.0)]
+    eps, B, us = sphere_fields(shape, centres, 2.6, tau, velocities=[(0.0, 0.0, 0.01)] * 4)
+    out = []
+    for gap in (0, 8):
+        fl = Fluid(shape, tau, collision="bgk", body_force=1e-5, psm=True)
+        fl.psm_merge_gap = gap
+        fl.set_psm(eps=eps, us=us)
+        fl.step(6)
+        psm = (fl.flags & 4) != 0
+        out.append((np.stack(fl.f), fl.force[:, fl.B > 0].copy(), int(fl.nruns[psm].sum())))
+    (fa, Fa, na), (fb, Fb, nb) = out
+    assert nb < na
+    assert np.abs(fa - fb).max() <= 1e-15
+    assert np.abs(Fa - Fb).max() <= 1e-15

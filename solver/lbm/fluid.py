@@ -104,7 +104,7 @@ PAD = 4
 
 
 @njit(cache=True, parallel=True)
-def _line_runs(solid, B, flags, runs, nruns):
+def _line_runs(solid, B, flags, runs, nruns, merge_gap=0):
     """Split each line with wall solid or PSM nodes (flag 1 or 4, not 8) into runs of B == 0 /
     B > 0 fluid nodes, wall solid nodes left out (see kernels docstring). One pass per line with
     a node code 0 fluid / 1 PSM / 2 solid (a run ends where the code changes)."""
@@ -134,15 +134,18 @@ def _line_runs(solid, B, flags, runs, nruns):
                 prev = c
         if r > 0 and prev != 2:
             runs[line, r - 1, 1] = nz
-        nruns[line] = _pad_psm_runs(runs, line, r) if r > 0 else r
+        nruns[line] = _pad_psm_runs(runs, line, r, merge_gap) if r > 0 else r
 
 
 @njit(cache=True)
-def _pad_psm_runs(runs, line, r):
+def _pad_psm_runs(runs, line, r, merge_gap):
     """Lengthen each PSM run to a multiple of PAD nodes with the B = 0 nodes after it (merging a
     PSM run reached through a swallowed fluid run); returns the new run count. The vectorised PSM
     loop then has no scalar remainder (PSM runs are short, ≈ 8 nodes at φ̄ 0.2); a B = 0 node
-    through the PSM update gets the fluid result (B = 0 exactly) and a zero force in ``fout``."""
+    through the PSM update gets the fluid result (B = 0 exactly) and a zero force in ``fout``.
+    ``merge_gap`` > 0: a fluid run of at most that many nodes between two PSM runs is taken into
+    them as well (one run instead of three: fewer, longer loops for the fragmented lines of a
+    dense suspension, at the PSM update's price for those fluid nodes)."""
     w = 0
     i = 0
     while i < r:
@@ -152,6 +155,14 @@ def _pad_psm_runs(runs, line, r):
         i += 1
         if kind == 1:
             while True:
+                if (merge_gap > 0 and i + 1 < r and runs[line, i, 0] == k1
+                        and runs[line, i, 2] == 0
+                        and runs[line, i, 1] - runs[line, i, 0] <= merge_gap
+                        and runs[line, i + 1, 0] == runs[line, i, 1]
+                        and runs[line, i + 1, 2] == 1):
+                    k1 = runs[line, i + 1, 1]
+                    i += 2
+                    continue
                 pad = (PAD - (k1 - k0) % PAD) % PAD
                 if pad == 0 or i >= r or runs[line, i, 0] != k1 or runs[line, i, 2] != 0:
                     break
@@ -344,6 +355,9 @@ class Fluid:
         self._ghost_solid, self._ghost_fluid = wall_links(self.solid, self._stride)
         #: False: update wall solid nodes like fluid (same fluid result; for timing the saving)
         self.skip_wall_nodes = True
+        #: fluid runs of at most this many nodes between PSM runs go through the PSM update
+        #: (B = 0 there: the fluid result to round-off); 0 = every fluid run stays a fluid run
+        self.psm_merge_gap = 0
         self.parity = 0
         self.time = 0
         self._warm = [False, False]
@@ -382,7 +396,7 @@ class Fluid:
     def update_flags(self):
         """Recompute the per-line flags from ``solid`` and ``B`` (a full scan)."""
         _line_flags(self.solid, self.B, self.flags)
-        _line_runs(self.solid, self.B, self.flags, self.runs, self.nruns)
+        _line_runs(self.solid, self.B, self.flags, self.runs, self.nruns, self.psm_merge_gap)
         self._flags_dirty = False
 
     # ----------------------------------------------------------------- time step
@@ -393,7 +407,7 @@ class Fluid:
         if self.psm:
             # run lists of the PSM lines from the current B and flags (the coupling may set B and
             # the PSM flag bit itself); scans only flagged lines, ≈ 8 bytes per node there
-            _line_runs(self.solid, self.B, self.flags, self.runs, self.nruns)
+            _line_runs(self.solid, self.B, self.flags, self.runs, self.nruns, self.psm_merge_gap)
         # scalars in the population type: a float64 scalar would promote a float32 kernel
         T = self.dtype.type
         Fx, Fy, Fz = (T(v) for v in self.body_force)
