@@ -168,8 +168,7 @@ def test_psm_flags_set_externally_match_set_psm():
     b.B[...] = a.B
     b.us[...] = us
     lines = np.unique(np.argwhere(a.B > 0)[:, :2] @ np.array([shape[1], 1]))
-    b.flags[lines] |= 4
-    b._flags_dirty = False
+    b.mark_psm_lines(lines)
     a.step(6)
     b.step(6)
     for i in range(Q):

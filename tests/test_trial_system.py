@@ -53,18 +53,21 @@ def test_total_momentum_conserved():
     assert cs.hydro_force_si[0, 2] < 0
 
 
-def test_partial_flag_update_matches_full_rescan():
-    """Setting the PSM line flags only on the mapped lines gives the bit-identical fluid and
-    particle state as letting the LBM rescan the whole domain before every step."""
+def test_partial_flag_update_matches_full_rescan(monkeypatch):
+    """Setting the PSM line flags only on the mapped lines (Fluid.mark_psm_lines) gives the
+    bit-identical fluid and particle state as a full rescan of the domain (Fluid.update_flags)
+    after every scatter. The mapped lines are a superset of the lines with B > 0 (a segment whose
+    nodes all have ε = 0 is flagged too, and runs there as plain fluid)."""
+    from solver.lbm.flags import PSM
     a = _box([[12.0, 10.0, 11.0]], [[0.01, 0.0, 0.03]])
     b = _box([[12.0, 10.0, 11.0]], [[0.01, 0.0, 0.03]])
+    monkeypatch.setattr(b.fluid, "mark_psm_lines", lambda lines: b.fluid.update_flags())
     for _ in range(30):
         a.step(1)
-        b.fluid._flags_dirty = True           # forces Fluid.update_flags() (full rescan)
-        b._flags.lines = np.zeros(0, dtype=np.int64)
         b.step(1)
-        # what the rescan gives for the map currently in the fluid
-        assert np.array_equal(a.fluid.flags, b.fluid.flags)
+        fa, fb = a.fluid.flags, b.fluid.flags
+        assert np.array_equal(fa & ~PSM, fb & ~PSM)
+        assert np.all(fa[(fb & PSM) != 0] & PSM) and (fb & PSM).any()
     assert all(np.array_equal(fa, fb) for fa, fb in zip(a.fluid.f, b.fluid.f))
     assert np.array_equal(a.state.position, b.state.position)
 

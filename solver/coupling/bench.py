@@ -311,13 +311,13 @@ def run_benchmark(quick: bool = False) -> list[dict]:
     last = trials[0.36].system
     fl = last.fluid
     last._clear_map()
-    last._flags.apply(np.zeros(0, dtype=np.int64))
+    fl.mark_psm_lines(np.zeros(0, dtype=np.int64))
     fl.step(warm)
     t0 = time.perf_counter()
     for _ in range(steps):
         fl.step(1)
     bare = 1e3 * (time.perf_counter() - t0) / steps
-    last._flags.apply(np.zeros(0, dtype=np.int64))
+    fl.mark_psm_lines(np.zeros(0, dtype=np.int64))
     rows.append({"kind": "bare_lbm", "shape": list(shape), "threads": threads,
                  "ms_per_step": bare, "mlups": fluid_nodes / (bare * 1e-3) / 1e6,
                  "ratio_coupled_over_bare_phi0.2": bare / coupled[0.2], "quick": quick})

@@ -77,7 +77,6 @@ import math
 import time
 
 import numpy as np
-from numba import njit
 
 from solver.coupling.mapping import Coupler, NodeGrid, build_node_map, wall_lines_of, METHODS
 from solver.dem.sphere import sphere_volume
@@ -89,73 +88,6 @@ from solver.lbm.fluid import Fluid
 from solver.lbm.psm import b_from_eps
 
 _PHASES = ("map", "lbm", "gather", "dem")
-
-
-class _LineFlags:
-    """Per-line PSM flag of the LBM, set and cleared on the lines a node map touches.
-
-    ``Fluid.update_flags`` rescans the whole domain (≈ the cost of an LBM step); here the flags
-    of the particle-free fluid are computed once (``base``) and the PSM bit — found by probing
-    ``update_flags`` with one B > 0 node, so this follows the LBM's own flag layout — is OR-ed
-    onto the mapped lines and reset to ``base`` on the lines of the previous map.
-    """
-
-    def __init__(self, fluid: Fluid):
-        self.fluid = fluid
-        B_saved = fluid.B.copy()
-        fluid.B[...] = 0.0
-        fluid.update_flags()
-        self.base = fluid.flags.copy()
-        free = np.argwhere(fluid.solid == 0)
-        self.bit = 0
-        ok = False
-        if len(free):
-            i, j, k = (int(v) for v in free[len(free) // 2])
-            fluid.B[i, j, k] = 0.5
-            fluid.update_flags()
-            line = i * fluid.shape[1] + j
-            self.bit = int(fluid.flags[line] & ~self.base[line])
-            others = np.ones(len(self.base), dtype=bool)
-            others[line] = False
-            ok = self.bit != 0 and bool(np.all(fluid.flags[others] == self.base[others]))
-            fluid.B[i, j, k] = 0.0
-        if not ok:
-            raise RuntimeError("solver.lbm flag layout not understood: no single per-line PSM bit")
-        fluid.B[...] = B_saved
-        self.lines = np.zeros(0, dtype=np.int64)
-        self.apply(np.zeros(0, dtype=np.int64))
-
-    def apply(self, lines: np.ndarray) -> None:
-        """Reset the previous lines to ``base`` and flag ``lines`` (x·ny + y indices)."""
-        fl = self.fluid.flags
-        fl[self.lines] = self.base[self.lines]
-        fl[lines] |= self.bit
-        self.lines = lines
-        self.fluid._flags_dirty = False     # the flags are exact: no rescan in Fluid.step
-
-    def apply_map(self, nmap, nz: int) -> None:
-        """As :meth:`apply` for the lines of a node map (its segments' lines), in one pass."""
-        buf = np.empty(len(nmap.seg_base), dtype=np.int64)
-        n = _flag_segments(self.fluid.flags, self.base, self.lines, nmap.seg_base, int(nz),
-                           int(self.bit), buf)
-        self.lines = buf[:n]
-        self.fluid._flags_dirty = False
-
-
-@njit(cache=True)
-def _flag_segments(flags, base, prev, seg_base, nz, bit, out):
-    """flags[prev] = base[prev]; then OR ``bit`` on each segment's line, listing each line once in
-    ``out`` (the bit doubles as the visited mark: base never has it). Returns the count."""
-    for q in range(prev.shape[0]):
-        flags[prev[q]] = base[prev[q]]
-    n = 0
-    for s in range(seg_base.shape[0]):
-        line = seg_base[s] // nz
-        if (flags[line] & bit) == 0:
-            flags[line] |= bit
-            out[n] = line
-            n += 1
-    return n
 
 
 class CoupledSystem:
@@ -195,7 +127,6 @@ class CoupledSystem:
         self.timing = bool(timing)
         self.timers = {k: 0.0 for k in _PHASES}
         self.n_steps = 0
-        self._flags = _LineFlags(fluid)
         self._wall_lines = wall_lines_of(fluid.solid, self.grid)
         self._map = None             # the last step's node map (its ε: solid_fraction)
         self._map_on_fluid = False   # whether its B, u_s are still on the fluid
@@ -335,9 +266,9 @@ class CoupledSystem:
             self.coupler.scatter(m, vel_lu, om_lu, fluid.B, fluid.us)
             self._map = m
             self._map_on_fluid = True
-            self._flags.apply_map(m, self.grid.nz)
+            fluid.mark_psm_lines(m.seg_base // self.grid.nz)
         else:
-            self._flags.apply(np.zeros(0, dtype=np.int64))
+            fluid.mark_psm_lines(np.zeros(0, dtype=np.int64))
         if timing:
             t1 = time.perf_counter()
             self.timers["map"] += t1 - tk
@@ -400,7 +331,7 @@ class CoupledSystem:
         self.fluid.body_force = np.array(d["body_force"], dtype=np.float64)
         self.fluid.B[...] = 0.0
         self.fluid.us[...] = 0.0
-        self._flags.apply(np.zeros(0, dtype=np.int64))
+        self.fluid.mark_psm_lines(np.zeros(0, dtype=np.int64))
         self.dem.state = ParticleState(**{k: np.array(v) for k, v in d["dem_state"].items()},
                                        forces_valid=bool(d["forces_valid"]))
         self.dem.t = float(d["dem_t"])

@@ -397,10 +397,11 @@ writes the same set of memory cells, so the update is in place and race-free und
 over (x, y) lines. Periodic in x, y, z (walls are solid nodes; their populations hold only ghost
 copies, never read as fluid).
 
-Line flags (per (x, y) line, ``flags[x*ny + y]``): 1 = a wall solid node in the line, 2 = a wall
-solid node in the line or one of its 8 neighbour lines (informational), 4 = a PSM node (B > 0)
-in the line, 8 = every node of the line is wall solid (skipped). ``runs[line, r] = (k0, k1,
-kind)`` split a line with flag 1 or 4 into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0
+Line flags (per (x, y) line, ``flags[x*ny + y]``; the bits of :mod:`solver.lbm.flags`): WALL =
+a wall solid node in the line, NEAR_WALL = a wall solid node in the line or one of its 8
+neighbour lines (informational), PSM = a PSM node (B > 0) in the line, ALL_SOLID = every node of
+the line is wall solid (skipped). ``runs[line, r] = (k0, k1, kind)`` split a line with WALL or
+PSM into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0
 (kind 1) nodes, wall solid nodes left out, each a branch-free loop (``nruns = -1``: too many
 runs, per-node tests instead). Lines with neither flag take the branch-free path over the whole
 line. Wall solid nodes do no work (``skipw`` true; with ``skipw`` false, for timing the saving,
@@ -424,6 +425,7 @@ from numba import njit, prange
 from solver.lbm._typed import consts, like
 from solver.lbm.collision import moments, trt_guo_post
 from solver.lbm.psm_node import psm_trt_guo_post
+from solver.lbm.flags import WALL, PSM, ALL_SOLID
 
 UNROLL = %d
 
@@ -481,11 +483,11 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
         y = line - x * ny
         fl = flags[line]
         if not skipw:   # wall nodes computed like fluid (their results only reach ghost cells)
-            fl = fl & ~9
-        if fl & 8:
+            fl = fl & ~(WALL | ALL_SOLID)
+        if fl & ALL_SOLID:
             continue
 ''' + views_own + '''
-        if (fl & 5) == 0:
+        if (fl & (WALL | PSM)) == 0:
             nb = nz - nz % UNROLL
             for kb in range(0, nb, UNROLL):
 ''' + _blocked("                ", lambda i, u: f"a{i}[kb + {u}]", lambda i, u: f"a{OPP[i]}[kb + {u}]") + '''
@@ -509,7 +511,7 @@ def aa_even(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs
 ''' + load_own.replace("            f", "                        f") + '''
 ''' + _psm_uncond("                        ", ftuple, "k") + '''
 ''' + store_swap.replace("            a", "                        a") + '''
-        elif (fl & 1) == 0:
+        elif (fl & WALL) == 0:
             nb = nz - nz % UNROLL
             for kb in range(0, nb, UNROLL):
 ''' + _blocked_psm("                ", lambda i, u: f"a{i}[kb + {u}]", lambda i, u: f"a{OPP[i]}[kb + {u}]", lambda u: f"kb + {u}") + '''
@@ -595,14 +597,14 @@ def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs,
         y = line - x * ny
         fl = flags[line]
         if not skipw:   # wall nodes computed like fluid (their results only reach ghost cells)
-            fl = fl & ~9
-        if fl & 8:
+            fl = fl & ~(WALL | ALL_SOLID)
+        if fl & ALL_SOLID:
             continue
         xm = x - 1 if x > 0 else nx - 1
         xp = x + 1 if x < nx - 1 else 0
         ym = y - 1 if y > 0 else ny - 1
         yp = y + 1 if y < ny - 1 else 0
-        if (fl & 5) == 0:
+        if (fl & (WALL | PSM)) == 0:
 ''' + src_views.replace("        s", "            s") + "\n" + dst_views.replace("        d", "            d") + '''
             # k = 0 (periodic wrap peeled)
             k = 0
@@ -633,7 +635,7 @@ def aa_odd(''' + ', '.join(f'A{i}' for i in range(Q)) + ''', solid, flags, runs,
             k = nz - 1
             if solid[x, y, nz - 1] == 0:
 ''' + fast_body_psm("                ", "k - 1", "0") + '''
-        elif (fl & 1) == 0:
+        elif (fl & WALL) == 0:
 ''' + src_views.replace("        s", "            s") + "\n" + dst_views.replace("        d", "            d") + '''
             k = 0
 ''' + fast_body_psm("            ", "nz - 1", "1") + '''

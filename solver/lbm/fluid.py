@@ -31,6 +31,7 @@ from solver.lbm.lattice import C, W, OPP, Q, trt_tau_minus, CS2
 from solver.lbm.lattice import viscosity_from_tau
 from solver.lbm import kernels
 from solver.lbm.psm import b_from_eps
+from solver.lbm.flags import WALL, NEAR_WALL, PSM, ALL_SOLID
 
 MACH_MAX = 0.1
 
@@ -105,7 +106,7 @@ PAD = 4
 
 @njit(cache=True, parallel=True)
 def _line_runs(solid, B, flags, runs, nruns, merge_gap=0):
-    """Split each line with wall solid or PSM nodes (flag 1 or 4, not 8) into runs of B == 0 /
+    """Split each line with wall solid or PSM nodes (WALL or PSM, not ALL_SOLID) into runs of B == 0 /
     B > 0 fluid nodes, wall solid nodes left out (see kernels docstring). One pass per line with
     a node code 0 fluid / 1 PSM / 2 solid (a run ends where the code changes)."""
     nx, ny, nz = B.shape
@@ -114,7 +115,7 @@ def _line_runs(solid, B, flags, runs, nruns, merge_gap=0):
         x = line // ny
         y = line - x * ny
         fl = flags[line]
-        if (fl & 5) == 0 or (fl & 8) != 0:
+        if (fl & (WALL | PSM)) == 0 or (fl & ALL_SOLID) != 0:
             nruns[line] = -1
             continue
         r = 0
@@ -184,6 +185,23 @@ def _pad_psm_runs(runs, line, r, merge_gap):
     return w
 
 
+@njit(cache=True)
+def _mark_psm_lines(flags, prev, cand, out):
+    """Drop the PSM bit on the lines ``prev``, then set it on each line of ``cand`` (repeats
+    allowed), listing each marked line once in ``out`` (the bit is the visited mark: no other
+    line has it after the first loop). Returns the count."""
+    for q in range(prev.shape[0]):
+        flags[prev[q]] &= ~PSM
+    n = 0
+    for q in range(cand.shape[0]):
+        line = cand[q]
+        if (flags[line] & PSM) == 0:
+            flags[line] |= PSM
+            out[n] = line
+            n += 1
+    return n
+
+
 @njit(cache=True, parallel=True)
 def _line_flags(solid, B, flags):
     nx, ny, nz = solid.shape
@@ -196,20 +214,20 @@ def _line_flags(solid, B, flags):
             if solid[x, y, k]:
                 nsol += 1
         if nsol > 0:
-            fl |= 3
+            fl |= WALL | NEAR_WALL
         if nsol == nz:
-            fl |= 8
+            fl |= ALL_SOLID
         for dx in (-1, 0, 1):
             for dy in (-1, 0, 1):
                 xx = (x + dx) % nx
                 yy = (y + dy) % ny
                 for k in range(nz):
                     if solid[xx, yy, k]:
-                        fl |= 2
+                        fl |= NEAR_WALL
                         break
         for k in range(nz):
             if B[x, y, k] > 0.0 and not solid[x, y, k]:
-                fl |= 4
+                fl |= PSM
                 break
         flags[line] = fl
 
@@ -351,6 +369,7 @@ class Fluid:
         self.flags = np.zeros(shape[0] * shape[1], dtype=np.int64)
         self.runs = np.zeros((shape[0] * shape[1], MAX_RUNS, 3), dtype=np.int64)
         self.nruns = np.full(shape[0] * shape[1], -1, dtype=np.int64)
+        self.psm_lines = np.zeros(0, dtype=np.int64)    # lines with the PSM flag (sorted or not)
         self._flags_dirty = True
         self._ghost_solid, self._ghost_fluid = wall_links(self.solid, self._stride)
         #: False: update wall solid nodes like fluid (same fluid result; for timing the saving)
@@ -398,6 +417,21 @@ class Fluid:
         _line_flags(self.solid, self.B, self.flags)
         _line_runs(self.solid, self.B, self.flags, self.runs, self.nruns, self.psm_merge_gap)
         self._flags_dirty = False
+        self.psm_lines = np.flatnonzero(self.flags & PSM)
+
+    def mark_psm_lines(self, lines) -> None:
+        """The lines (index x·ny + y; repeats allowed) that hold every node with B > 0, as a
+        coupling that writes B itself knows them: the PSM flag goes on exactly these lines and
+        off the previously marked ones, without the full scan of :meth:`update_flags`. The
+        caller guarantees B = 0 on every other line (the kernels would skip the PSM there)."""
+        if self._flags_dirty:
+            self.update_flags()
+        cand = np.ascontiguousarray(lines, dtype=np.int64).reshape(-1)
+        if len(cand) and (cand.min() < 0 or cand.max() >= len(self.flags)):
+            raise ParameterError("lines", f"line indices must lie in [0, {len(self.flags)})")
+        out = np.empty(len(cand), dtype=np.int64)
+        n = _mark_psm_lines(self.flags, self.psm_lines, cand, out)
+        self.psm_lines = out[:n]
 
     # ----------------------------------------------------------------- time step
     def step(self, n: int = 1):

@@ -18,10 +18,11 @@ writes the same set of memory cells, so the update is in place and race-free und
 over (x, y) lines. Periodic in x, y, z (walls are solid nodes; their populations hold only ghost
 copies, never read as fluid).
 
-Line flags (per (x, y) line, ``flags[x*ny + y]``): 1 = a wall solid node in the line, 2 = a wall
-solid node in the line or one of its 8 neighbour lines (informational), 4 = a PSM node (B > 0)
-in the line, 8 = every node of the line is wall solid (skipped). ``runs[line, r] = (k0, k1,
-kind)`` split a line with flag 1 or 4 into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0
+Line flags (per (x, y) line, ``flags[x*ny + y]``; the bits of :mod:`solver.lbm.flags`): WALL =
+a wall solid node in the line, NEAR_WALL = a wall solid node in the line or one of its 8
+neighbour lines (informational), PSM = a PSM node (B > 0) in the line, ALL_SOLID = every node of
+the line is wall solid (skipped). ``runs[line, r] = (k0, k1, kind)`` split a line with WALL or
+PSM into ``nruns[line]`` runs of pure-fluid (kind 0) and B > 0
 (kind 1) nodes, wall solid nodes left out, each a branch-free loop (``nruns = -1``: too many
 runs, per-node tests instead). Lines with neither flag take the branch-free path over the whole
 line. Wall solid nodes do no work (``skipw`` true; with ``skipw`` false, for timing the saving,
@@ -45,6 +46,7 @@ from numba import njit, prange
 from solver.lbm._typed import consts, like
 from solver.lbm.collision import moments, trt_guo_post
 from solver.lbm.psm_node import psm_trt_guo_post
+from solver.lbm.flags import WALL, PSM, ALL_SOLID
 
 UNROLL = 1
 
@@ -96,10 +98,10 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
         y = line - x * ny
         fl = flags[line]
         if not skipw:   # wall nodes computed like fluid (their results only reach ghost cells)
-            fl = fl & ~9
-        if fl & 8:
+            fl = fl & ~(WALL | ALL_SOLID)
+        if fl & ALL_SOLID:
             continue
-        if (fl & 5) == 0:
+        if (fl & (WALL | PSM)) == 0:
             nb = nz - nz % UNROLL
             for kb in range(0, nb, UNROLL):
                 f0_0 = A0[x, y, kb + 0]
@@ -272,7 +274,7 @@ def aa_even(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15
                         A15[x, y, k] = q16
                         A18[x, y, k] = q17
                         A17[x, y, k] = q18
-        elif (fl & 1) == 0:
+        elif (fl & WALL) == 0:
             nb = nz - nz % UNROLL
             for kb in range(0, nb, UNROLL):
                 f0_0 = A0[x, y, kb + 0]
@@ -434,14 +436,14 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
         y = line - x * ny
         fl = flags[line]
         if not skipw:   # wall nodes computed like fluid (their results only reach ghost cells)
-            fl = fl & ~9
-        if fl & 8:
+            fl = fl & ~(WALL | ALL_SOLID)
+        if fl & ALL_SOLID:
             continue
         xm = x - 1 if x > 0 else nx - 1
         xp = x + 1 if x < nx - 1 else 0
         ym = y - 1 if y > 0 else ny - 1
         yp = y + 1 if y < ny - 1 else 0
-        if (fl & 5) == 0:
+        if (fl & (WALL | PSM)) == 0:
             # k = 0 (periodic wrap peeled)
             k = 0
             f0 = A0[x, y, k]
@@ -791,7 +793,7 @@ def aa_odd(A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11, A12, A13, A14, A15,
                 A16[x, ym, k - 1] = q16
                 A17[x, yp, k - 1] = q17
                 A18[x, ym, 0] = q18
-        elif (fl & 1) == 0:
+        elif (fl & WALL) == 0:
             k = 0
             f0 = A0[x, y, k]
             f1 = A2[xm, y, k]
