@@ -24,6 +24,8 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
     "wall_time": ("f8", math.nan, "s", "wall-clock time of the trial"),
     "phi_achieved": ("f8", math.nan, "1", "solid fraction achieved in the injection region"),
     "n_sub": ("i4", -1, "1", "DEM sub-steps per LBM step"),
+    "arch_n": ("i4", -1, "1", "particles in the arch at clog (shortest wall-to-wall contact chain "
+                              "of stationary particles); 0 none found, -1 not clogged or not recorded"),
 }
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),
            "exits": ("ts_exits", "1", "cumulative particle exits"),

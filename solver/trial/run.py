@@ -67,6 +67,7 @@ from solver.trial import checkpoint as _ckpt
 from solver.trial import health as _health
 from solver.trial.injection import InjectionRegion, inject, region_solid_fraction, PHI_CAP
 from solver.trial.progress import ClogCriterion, TrialProgress
+from solver.trial.arch import arch_census
 from solver.coupling.units import LatticeUnits
 from solver.dem import DEM, DEMParams, Geometry, Material, make_state
 from solver import fidelity as _fidelity
@@ -324,6 +325,7 @@ class TrialResult:
     scene: dict
     seed: int
     provenance: dict
+    arch: dict = field(default_factory=dict)   # solver.trial.arch census at clog ({} otherwise)
 
     @property
     def outcome(self) -> str:
@@ -351,6 +353,7 @@ class TrialResult:
                         for k, v in self.derived.items()},
             "injection": self.injection, "scene": self.scene, "seed": int(self.seed),
             "provenance": self.provenance,
+            "arch_n": int(self.arch["n"]) if self.arch else -1, "arch": self.arch,
         }
         return rec
 
@@ -623,6 +626,11 @@ class Trial:
         der = self.scene.derived
         clogged = bool(rec["clogged"]) and status == "done"
         phi_mean = float(np.mean(self.phi_samples)) if self.phi_samples else math.nan
+        arch = {}
+        if clogged:
+            arch = arch_census(s.position[live], s.velocity[live], self.R, x_lo=0.0,
+                               x_hi=self.x_hi, h=self.region.h, boxes=self.obstacles_si,
+                               v_ref=self.v_ref, v_frac=self.scene.v_stop_frac)
         return TrialResult(
             status=status, clogged=clogged, failure_reason=reason,
             t_clog=rec["t_clog"] if clogged else math.nan,
@@ -646,6 +654,7 @@ class Trial:
                         "apply_torque": self.scene.apply_torque, "mapping": self.scene.mapping,
                         "hydrodynamic_radius": self.scene.hydrodynamic_radius,
                         "radius_offset_lu": float(self.scene.radius_offset_lu)},
+            arch=arch,
         )
 
 
