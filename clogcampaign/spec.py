@@ -279,6 +279,31 @@ class SyntheticSpec(_Strict):
         return v
 
 
+#: ``sampling.mode``: grid (every grid point × trials; the default) or adaptive (rounds of φ̄
+#: chosen from the finished outcomes, per combination of the other axes).
+SAMPLING_MODES = ("grid", "adaptive")
+
+
+class SamplingPhi(_Strict):
+    """The φ̄ values an adaptive campaign may choose: start, start + step, …, ≤ stop."""
+
+    start: float
+    stop: float
+    step: float = Field(0.01, gt=0.0, description="spacing of the allowed φ̄ (injection resolution)")
+
+
+class SamplingSpec(_Strict):
+    """``sampling:``: how the φ̄ of the trials are chosen (see :mod:`analysis.design`)."""
+
+    mode: Literal[SAMPLING_MODES] = "grid"  # type: ignore[valid-type]
+    budget: int | None = Field(None, gt=0, le=100_000,
+                               description="trials per combination of the other axes")
+    batch: int | None = Field(None, gt=0, le=10_000, description="trials per round")
+    phi: SamplingPhi | None = None
+    target_width: float | None = Field(None, gt=0.0, le=0.36,
+                                       description="stop once both 95 % CI widths are ≤ this")
+
+
 SLUG = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
@@ -286,12 +311,13 @@ class CampaignSpec(_Strict):
     name: str
     description: str = ""
     seed: int = Field(ge=0, lt=2**63)
-    trials: int = Field(gt=0, le=100_000)
+    trials: int | None = Field(None, gt=0, le=100_000)
     model: Literal[MODELS] = "lbm-dem"  # type: ignore[valid-type]
     synthetic: SyntheticSpec | None = None
     scene: SceneSpec = SceneSpec()
-    grid: dict[str, AxisValue]
+    grid: dict[str, AxisValue] = {}
     zip: list[list[str]] = []
+    sampling: SamplingSpec = SamplingSpec()
     #: what a trial's seed derives from: "trial" (default) — its whole identity (model, scene,
     #: point, index), so any change of the scene reseeds; "point" — the model, grid point and
     #: trial index only, so campaigns that differ only in their scene (ablations, tiers) inject
@@ -304,6 +330,46 @@ class CampaignSpec(_Strict):
         if not SLUG.match(v) or ".." in v or v in (".",):
             raise ValueError("must be a slug: letters, digits, '_', '.', '-' (no '..')")
         return v
+
+
+def is_adaptive(spec: CampaignSpec) -> bool:
+    return spec.sampling.mode == "adaptive"
+
+
+def allowed_phis(spec: CampaignSpec) -> list[float]:
+    """The φ̄ values an adaptive campaign may run (``sampling.phi``)."""
+    ph = spec.sampling.phi
+    return RangeStep(start=ph.start, stop=ph.stop, step=ph.step).values()
+
+
+def _sampling_checks(spec: CampaignSpec, fail) -> None:
+    s = spec.sampling
+    extra = [k for k in ("budget", "batch", "phi", "target_width") if getattr(s, k) is not None]
+    if s.mode == "grid":
+        if extra:
+            fail(("sampling", extra[0]), "is only allowed with mode: adaptive (allowed modes: "
+                 + ", ".join(SAMPLING_MODES) + ")")
+        if spec.trials is None:
+            fail(("trials",), "required key is missing")
+        return
+    for key in ("budget", "batch", "phi"):
+        if getattr(s, key) is None:
+            fail(("sampling", key), "required with mode: adaptive")
+    if s.batch > s.budget:
+        fail(("sampling", "batch"), f"batch {s.batch} exceeds budget {s.budget}")
+    for key in ("start", "stop"):
+        v = getattr(s.phi, key)
+        if not math.isfinite(v) or not in_range("phi", v):
+            fail(("sampling", "phi", key), f"value {v:g} out of range; allowed {range_text('phi')}")
+    if s.phi.start >= s.phi.stop:
+        fail(("sampling", "phi"), f"start {s.phi.start:g} must be below stop {s.phi.stop:g}")
+    if (s.phi.stop - s.phi.start) / s.phi.step > 10_000:
+        fail(("sampling", "phi", "step"), "more than 10000 allowed φ̄ values")
+    if "phi" in spec.grid:
+        fail(("grid", "phi"), "mode: adaptive chooses φ̄ from sampling.phi; remove grid.phi")
+    if spec.trials is not None:
+        fail(("trials",), "mode: adaptive sets the trials by sampling.budget and batch; remove "
+             "trials")
 
 
 def grid_values(spec: CampaignSpec) -> dict[str, list[float]]:
@@ -334,7 +400,8 @@ def _semantic_checks(spec: CampaignSpec, lines, source):
     for axis in spec.grid:
         if axis not in AXES:
             fail(("grid", axis), f"unknown axis; allowed: {', '.join(AXES)}")
-    if "phi" not in spec.grid:
+    _sampling_checks(spec, fail)
+    if "phi" not in spec.grid and not is_adaptive(spec):
         fail(("grid",), "the grid must give phi (the solid fraction φ̄ the log-odds model fits)")
     values = grid_values(spec)
     for axis, vals in values.items():
@@ -385,8 +452,10 @@ def _semantic_checks(spec: CampaignSpec, lines, source):
     n_points = 1
     for dim in dims(spec):
         n_points *= len(values[dim[0]])
-    if n_points * spec.trials > 1_000_000:
-        fail(("trials",), f"{n_points} points × {spec.trials} trials exceeds 1,000,000 trials")
+    per_point = spec.sampling.budget if is_adaptive(spec) else spec.trials
+    if n_points * per_point > 1_000_000:
+        fail(("sampling", "budget") if is_adaptive(spec) else ("trials",),
+             f"{n_points} points × {per_point} trials exceeds 1,000,000 trials")
 
 
 def dims(spec: CampaignSpec) -> list[tuple[str, ...]]:
@@ -422,6 +491,9 @@ def _pydantic_error(exc: ValidationError, lines, source) -> CampaignError:
             msg += f"; allowed: {', '.join(allowed)}"
     elif err["type"] == "missing":
         msg = "required key is missing"
+    elif err["type"] == "model_type":
+        allowed = _allowed_keys(clean)
+        msg = "must be a mapping" + (f" with keys from: {', '.join(allowed)}" if allowed else "")
     msg = msg.replace("Input should be", "must be").removeprefix("Value error, ")
     if "grid" in clean[:1] and len(clean) >= 2 and err["type"] not in ("extra_forbidden",):
         msg = ("must be a number, a list of numbers, {start, stop, step} or {start, stop, num}"
@@ -430,7 +502,7 @@ def _pydantic_error(exc: ValidationError, lines, source) -> CampaignError:
 
 
 _TYPE_TAGS = re.compile(r"^(float|int|str|bool|list\[.*\]|dict\[.*\]|RangeStep|RangeNum|FunctionOf|"
-                        r"function-after\[.*\]|literal\[.*\]|SyntheticSpec|none|is-instance\[.*\])$")
+                        r"function-after\[.*\]|literal\[.*\]|SyntheticSpec|SamplingSpec|SamplingPhi|none|is-instance\[.*\])$")
 
 
 def _is_type_tag(s: str) -> bool:
