@@ -58,7 +58,7 @@ def trial_counts(ds: xr.Dataset) -> dict[str, int]:
     else:
         status = np.full(ds["clogged"].shape, "done")
     out = {s: int((status == s).sum()) for s in ("done", "failed", "pending")}
-    out["total"] = int(status.size)
+    out["total"] = int((status != "unused").sum())   # unused: adaptive cells never planned
     return out
 
 

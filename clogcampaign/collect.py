@@ -13,7 +13,8 @@ from .errors import CampaignError
 from .expand import points as expand_points, trial_identity, trial_seed
 from .models import get_model
 from .provenance import code_version
-from .spec import AXIS_RANGES, CampaignSpec, dim_name, dims, grid_values, scene_differences, text_hash
+from .spec import (AXIS_RANGES, CampaignSpec, dim_name, dims, grid_values, is_adaptive,
+                   scene_differences, text_hash)
 from .store import Store
 
 _SCALARS = {  # name: (dtype, fill, units, long_name)
@@ -78,15 +79,72 @@ def fidelity_attrs(spec: CampaignSpec, budget_path: Path | None = None) -> dict:
     return out
 
 
-def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
+def _grid_layout(spec: CampaignSpec) -> dict:
+    """Where each trial of a grid campaign goes: every grid point × ``trials``."""
     values = grid_values(spec)
     groups = dims(spec)
-    names = [dim_name(g) for g in groups]
-    shape = tuple(len(values[g[0]]) for g in groups) + (spec.trials,)
     pts = expand_points(spec)
+    shape = tuple(len(values[g[0]]) for g in groups) + (spec.trials,)
+    ids, seed_of = {}, {}
+    for p in pts:
+        for t in range(spec.trials):
+            tid = trial_identity(spec, p, t)
+            ids[tid] = p.index + (t,)
+            seed_of[tid] = trial_seed(spec.seed, tid)
+    return {"values": values, "groups": groups, "points": pts, "shape": shape, "ids": ids,
+            "seeds": seed_of, "unused": None, "attrs": {"trials": int(spec.trials)}}
+
+
+def _adaptive_layout(spec: CampaignSpec, store: Store) -> dict:
+    """Where each trial of an adaptive campaign goes: the φ̄ dimension holds the φ̄ values the
+    rounds chose (any combination), ``trial`` the trials at that φ̄ in the order they were planned;
+    cells no trial was planned for are ``unused``."""
+    from .expand import Point
+    from .sampling import RecordLookup, campaign_states
+    values = dict(grid_values(spec))
+    groups = list(dims(spec))
+    states = campaign_states(spec, RecordLookup(store, move=False))
+    phis = sorted({t.point.params["phi"] for s in states for t in s.planned()})
+    values["phi"] = phis
+    groups.append(("phi",))
+    where: dict = {}
+    ids, seed_of = {}, {}
+    for s in states:
+        for t in s.planned():
+            cell = s.comb.index + (phis.index(t.point.params["phi"]),)
+            k = where[cell] = where.get(cell, -1) + 1
+            ids[t.trial_id] = cell + (k,)
+            seed_of[t.trial_id] = t.seed
+    n_trial = max(where.values(), default=-1) + 1
+    shape = tuple(len(values[g[0]]) for g in groups) + (max(n_trial, 1),)
+    unused = np.ones(shape, bool)
+    for ix in ids.values():
+        unused[ix] = False
+    pts = [Point(params=dict(s.comb.params, phi=ph), index=s.comb.index + (i,))
+           for s in states for i, ph in enumerate(phis)]
+    sm = spec.sampling
+    rounds = "; ".join(
+        (", ".join(f"{a}={s.comb.params[a]:g}" for g in dims(spec) for a in g) or "all")
+        + f": {len(s.rounds)} round(s), {sum(t.trial_id in s.records for t in s.planned())} "
+        f"finished, {s.stopped or 'running'}" for s in states)
+    attrs = {"trials": int(sm.budget), "sampling": "adaptive", "sampling_budget": int(sm.budget),
+             "sampling_batch": int(sm.batch),
+             "sampling_phi": f"{sm.phi.start:g}:{sm.phi.stop:g}:{sm.phi.step:g}",
+             "sampling_target_width": float(sm.target_width) if sm.target_width else 0.0,
+             "sampling_rounds": rounds}
+    return {"values": values, "groups": groups, "points": pts, "shape": shape, "ids": ids,
+            "seeds": seed_of, "unused": unused, "attrs": attrs}
+
+
+def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
+    lay = _adaptive_layout(spec, store) if is_adaptive(spec) else _grid_layout(spec)
+    values, groups, pts, shape = lay["values"], lay["groups"], lay["points"], lay["shape"]
+    names = [dim_name(g) for g in groups]
     model = get_model(spec.model)
 
     status = np.full(shape, "pending", dtype=object)
+    if lay["unused"] is not None:
+        status[lay["unused"]] = "unused"
     reason = np.full(shape, "", dtype=object)
     tid_arr = np.full(shape, "", dtype=object)
     clogged = np.zeros(shape, dtype=bool)
@@ -94,13 +152,10 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
     scal = {k: np.full(shape, fill, dtype=dt) for k, (dt, fill, _, _) in _SCALARS.items()}
     series_rows: dict = {}
     max_len = 0
-    ids = {}
-    for p in pts:
-        for t in range(spec.trials):
-            tid = trial_identity(spec, p, t)
-            ids[tid] = p.index + (t,)
-            tid_arr[p.index + (t,)] = tid
-            seeds[p.index + (t,)] = trial_seed(spec.seed, tid)
+    ids = lay["ids"]
+    for tid, ix in ids.items():
+        tid_arr[ix] = tid
+        seeds[ix] = lay["seeds"][tid]
     corrupt: list = []
     records = store.finished(list(ids), on_corrupt=lambda tid, path: corrupt.append(str(path)))
     for tid, rec in records.items():
@@ -121,7 +176,9 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
     full_dims = names + ["trial"]
     data_vars = {
         "clogged": (full_dims, clogged, {"long_name": "channel clogged (Bernoulli outcome)", "units": "1"}),
-        "status": (full_dims, status.astype(str), {"long_name": "trial status: done, failed or pending",
+        "status": (full_dims, status.astype(str), {"long_name": "trial status: done, failed or pending"
+                                                   + (", or unused (no trial planned there)"
+                                                      if lay["unused"] is not None else ""),
                                                    "units": ""}),
         "failure_reason": (full_dims, reason.astype(str), {"long_name": "diagnosis of a failed trial",
                                                            "units": ""}),
@@ -152,7 +209,7 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
         data_vars[f"derived_{k}"] = (names, arr, {"long_name": f"derived parameter {k}",
                                                   "units": _derived_units(k)})
 
-    coords = {"trial": ("trial", np.arange(spec.trials), {"long_name": "trial index", "units": "1"})}
+    coords = {"trial": ("trial", np.arange(shape[-1]), {"long_name": "trial index", "units": "1"})}
     for g, name in zip(groups, names):
         if len(g) == 1:
             coords[name] = (name, np.asarray(values[name], dtype=float),
@@ -178,7 +235,7 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
         "campaign_name": spec.name, "campaign_hash": text_hash(text), "campaign_yaml": text,
         "code_version": code_version(),
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "stop_D": float(spec.scene.stop_D), "trials": int(spec.trials),
+        "stop_D": float(spec.scene.stop_D), **lay["attrs"],
         "zip_dims": ",".join(n for g, n in zip(groups, names) if len(g) > 1),
         "description": spec.description,
         "corrupt_records": len(corrupt),
@@ -217,7 +274,7 @@ def collect(spec: CampaignSpec, text: str, store: Store):
     nothing is written: an all-pending dataset would only be analysed into empty fits.
     """
     ds = build_dataset(spec, text, store)
-    if not (ds["status"] != "pending").any():
+    if not ds["status"].isin(["done", "failed"]).any():
         raise CampaignError("DIR", f"{store.root}: no trial has finished yet "
                             f"({ds['status'].size} pending); nothing to collect — run `clog run` first")
     write_dataset(ds, store.root / "dataset.nc")

@@ -7,9 +7,20 @@ from .models import get_model
 from .spec import CampaignSpec, dims, grid_values, scene_differences
 
 
+def plan_points(spec: CampaignSpec):
+    """The points a campaign may run: its grid points, or for an adaptive campaign each
+    combination of the other axes at every allowed φ̄ (``sampling.phi``)."""
+    from .spec import allowed_phis, is_adaptive
+    from .expand import Point
+    if not is_adaptive(spec):
+        return points(spec)
+    return [Point(params=dict(c.params, phi=ph), index=c.index + (i,))
+            for c in points(spec) for i, ph in enumerate(allowed_phis(spec))]
+
+
 def derive_all(spec: CampaignSpec) -> list[dict]:
     model = get_model(spec.model)
-    return [model.derive(spec, p.params) for p in points(spec)]
+    return [model.derive(spec, p.params) for p in plan_points(spec)]
 
 
 def plan_table(spec: CampaignSpec) -> tuple[dict, list[dict]]:

@@ -23,7 +23,7 @@ from tqdm import tqdm
 from .provenance import code_version
 from .expand import PlannedTrial, trials as expand_trials
 from .models import get_model
-from .spec import CampaignSpec, parse_campaign
+from .spec import CampaignSpec, is_adaptive, parse_campaign
 from .store import CLAIM_REFRESH_S, Store, runner_identity
 
 _SPEC_CACHE: dict[str, CampaignSpec] = {}
@@ -188,6 +188,10 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
                  retry_failed: bool = False, progress: bool = True,
                  max_trials: int | None = None) -> RunSummary:
     """Run every pending trial of ``spec`` into ``store`` (which must already exist)."""
+    if is_adaptive(spec):
+        return _run_adaptive(spec, text, store, workers=workers, executor=executor,
+                             scheduler=scheduler, slurm=slurm, progress=progress,
+                             max_trials=max_trials)
     all_trials = expand_trials(spec)
     summary = RunSummary(total=len(all_trials))
     store.clear_stale()
@@ -204,7 +208,58 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
         pending = pending[:max_trials]
     if not pending:
         return summary
+    return _drive(spec, text, store, summary, pending, workers=workers, executor=executor,
+                  scheduler=scheduler, slurm=slurm, progress=progress)
 
+
+def _run_adaptive(spec: CampaignSpec, text: str, store: Store, *, workers, executor, scheduler,
+                  slurm, progress, max_trials) -> RunSummary:
+    """Rounds per combination (clogcampaign.sampling): a combination's next round is planned
+    from the store's records as soon as its current round has no trial left queued or running."""
+    from .sampling import RecordLookup, campaign_states, combination_state
+    store.clear_stale()
+    lookup = RecordLookup(store)
+    states = {s.comb.index: s for s in campaign_states(spec, lookup)}
+    summary = RunSummary(total=len(states) * spec.sampling.budget)
+    summary.corrupt = lookup.corrupt
+    for s in states.values():
+        for rec in s.records.values():
+            if rec.get("status") == "done":
+                summary.done += 1
+            elif rec.get("status") == "failed":
+                summary.failed += 1
+    pending = [t for s in states.values() for t in s.pending()]
+    left = [max_trials if max_trials is not None else None]
+
+    def _cap(trials):
+        if left[0] is None:
+            return trials
+        trials = trials[:left[0]]
+        left[0] -= len(trials)
+        return trials
+
+    def next_round(t: PlannedTrial, rec: dict | None, active) -> list:
+        """After trial ``t`` is recorded: the next round of its combination once nothing of the
+        current one is queued or running."""
+        if rec is not None:
+            lookup.add(t.trial_id, rec)
+        comb = t.point.index
+        if any(q.point.index == comb for q in active):
+            return []
+        states[comb] = combination_state(spec, states[comb].comb, lookup)
+        return _cap(states[comb].pending())
+
+    pending = _cap(pending)
+    if not pending:
+        return summary
+    return _drive(spec, text, store, summary, pending, workers=workers, executor=executor,
+                  scheduler=scheduler, slurm=slurm, progress=progress, on_recorded=next_round)
+
+
+def _drive(spec: CampaignSpec, text: str, store: Store, summary: RunSummary, pending: list, *,
+           workers, executor, scheduler, slurm, progress, on_recorded=None) -> RunSummary:
+    """Run ``pending`` (and whatever ``on_recorded(trial, record, active)`` adds after each
+    recorded trial) through the executor, writing each record as it comes back."""
     bar = tqdm(total=summary.total, initial=summary.done + summary.failed, unit="trial",
                disable=not progress, dynamic_ncols=True, desc=spec.name)
     ex = _DaskExecutor(workers, scheduler, slurm) if executor == "dask" else _LocalExecutor(workers)
@@ -222,10 +277,10 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
         except Exception as exc:  # worker died (e.g. killed): the trial stays pending
             store.release(t.trial_id, owner)
             bar.write(f"trial {t.trial_id[:12]} lost ({type(exc).__name__}: {exc}); rerun to resume")
-            return
+            return None
         if "skipped" in rec:      # another runner's worker started it first
             summary.skipped_claimed += 1
-            return
+            return None
         store.write_record(t.trial_id, rec)
         summary.ran += 1
         store.release(t.trial_id, owner)
@@ -236,6 +291,11 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
             summary.done += 1
         bar.update(1)
         bar.set_postfix(failed=summary.failed, running=len(store.running()))
+        return rec
+
+    def _after(t, rec):
+        if on_recorded is not None and rec is not None:
+            queue.extend(on_recorded(t, rec, list(queue) + list(in_flight.values())))
 
     try:
         while queue or in_flight:
@@ -254,7 +314,8 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
                 store.refresh_claims(owner)
                 refreshed = time.monotonic()
             for fut in ex.wait_any(set(in_flight)):
-                _take(fut, in_flight.pop(fut))
+                t = in_flight.pop(fut)
+                _after(t, _take(fut, t))
     except KeyboardInterrupt:
         summary.interrupted = True
         # trials that finished before the interrupt are recorded, not rerun: the "interrupted"

@@ -83,6 +83,10 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
     spec, text = load_campaign_file(file)
     if executor != "dask" and (scheduler or slurm):
         raise CampaignError("--executor", "--scheduler/--slurm need --executor dask")
+    from ..spec import is_adaptive
+    if retry_failed and is_adaptive(spec):
+        raise CampaignError("--retry-failed", "not available with sampling: adaptive (later rounds "
+                            "were chosen from the outcomes without the failed trials)")
     if scheduler and slurm:
         raise CampaignError("--slurm", "give either --scheduler or --slurm, not both")
     slurm_opts = None
