@@ -42,6 +42,9 @@ def trial_states(spec: CampaignSpec, store: Store) -> tuple[dict, list, list]:
 
 
 def status_table(spec: CampaignSpec, store: Store) -> str:
+    if spec.sampling.mode == "adaptive":
+        from .adaptive_status import adaptive_status_table
+        return adaptive_status_table(spec, store)
     all_trials = expand_trials(spec)
     states, corrupt, moved = trial_states(spec, store)
     counts: dict = {}

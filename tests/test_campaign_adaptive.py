@@ -147,3 +147,27 @@ def test_retry_failed_is_refused_for_adaptive_campaigns(tmp_path):
     camp = _campaign(tmp_path)
     r = run_clog("run", str(camp), "--retry-failed", "--no-progress", cwd=tmp_path)
     assert r.returncode == 2 and "--retry-failed" in r.stderr and not (tmp_path / "runs").exists()
+
+
+def test_status_shows_rounds_estimates_and_widths(tmp_path):
+    from click.testing import CliRunner
+    from clogcampaign.cli import main
+    camp = _campaign(tmp_path, budget=20, batch=10)
+
+    def status():
+        out = CliRunner().invoke(main, ["status", str(tmp_path / "st")])
+        assert out.exit_code == 0, out.output
+        return out.output
+
+    _run(camp, tmp_path / "st", max_trials=15)     # round 0 of w_d=1.8, half of w_d=2.4's
+    text = status()
+    assert "adaptive φ̄ sampling, budget 20 per combination in rounds of 10" in text
+    assert "15 done, 0 failed, 0 running, 15 pending" in text
+    assert "w_d=1.8: round 2 of ≤ 2 (1 complete), 10 of 20 trials finished; running" in text
+    assert "w_d=2.4: round 1 of ≤ 2 (0 complete), 5 of 20 trials finished; running" in text
+    assert text.count("round 0 (start): φ̄ 0.01 0.04 0.07 0.11 0.14 0.17 0.2 0.24 0.27 0.3") == 2
+    _run(camp, tmp_path / "st")
+    text = status()
+    assert "40 done, 0 failed, 0 running, 0 pending" in text
+    assert text.count("(2 complete), 20 of 20 trials finished; stopped: budget spent") == 2
+    assert text.count("φ̄5 ") == 2 and text.count("width ") == 4
