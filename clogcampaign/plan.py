@@ -24,11 +24,14 @@ def derive_all(spec: CampaignSpec) -> list[dict]:
 
 
 def plan_table(spec: CampaignSpec) -> tuple[dict, list[dict]]:
-    pts = points(spec)
+    from .spec import allowed_phis, is_adaptive
+    adaptive = is_adaptive(spec)
+    pts = plan_points(spec)
     model = get_model(spec.model)
     rows = []
     total_cost = 0.0
     have_cost = True
+    worst: dict = {}     # adaptive: the dearest allowed φ̄ of each combination bounds its cost
     for p in pts:
         row = dict(p.params)
         derived = model.derive(spec, p.params)
@@ -37,15 +40,35 @@ def plan_table(spec: CampaignSpec) -> tuple[dict, list[dict]]:
         c = cost(spec, p.params, derived) if cost is not None else None
         if c is not None:
             row["est_trial_s"] = c
-            total_cost += c * spec.trials
+            if adaptive:
+                worst[p.index[:-1]] = max(worst.get(p.index[:-1], 0.0), c)
+            else:
+                total_cost += c * spec.trials
         else:
             have_cost = False
         rows.append(row)
+    if adaptive:
+        sm = spec.sampling
+        total_cost = sum(worst.values()) * sm.budget
+        n_comb = len(points(spec))
+        phis = allowed_phis(spec)
+        counts = {"combinations": n_comb,
+                  "sampling": f"adaptive: {sm.budget} trials per combination in rounds of "
+                              f"{sm.batch}, φ̄ chosen from {phis[0]:g}–{phis[-1]:g} in steps of "
+                              f"{sm.phi.step:g} ({len(phis)} values)"
+                              + (f"; stops early once both CI widths ≤ {sm.target_width:g}"
+                                 if sm.target_width else ""),
+                  "trials": f"at most {n_comb * sm.budget}"}
+    else:
+        counts = {"grid points": len(pts), "trials per point": spec.trials,
+                  "trials": len(pts) * spec.trials}
     info = {
         "campaign": spec.name, "model": spec.model,
-        "dimensions": " × ".join(f"{'+'.join(g)}({len(grid_values(spec)[g[0]])})" for g in dims(spec)),
-        "grid points": len(pts), "trials per point": spec.trials, "trials": len(pts) * spec.trials,
-        "estimated cost": (f"{total_cost:.3g} s ({total_cost / 3600:.3g} h) of trial time"
+        "dimensions": " × ".join(f"{'+'.join(g)}({len(grid_values(spec)[g[0]])})" for g in dims(spec))
+                      + (" × phi(adaptive)" if adaptive else ""),
+        **counts,
+        "estimated cost": (f"{'at most ' if adaptive else ''}{total_cost:.3g} s "
+                           f"({total_cost / 3600:.3g} h) of trial time"
                            + (f"; {model.COST_BASIS}" if getattr(model, "COST_BASIS", "") else "")
                            if have_cost else
                            "not available (no measured step rate for these numerics: "
@@ -142,6 +165,13 @@ def power_table(spec: CampaignSpec, phi50: float | None, width: float | None, n_
         from analysis.power import power_table as _power
     except ImportError:
         raise CampaignError("--power", "the analysis package is not installed") from None
+    from .spec import allowed_phis, is_adaptive
+    if is_adaptive(spec):
+        from analysis.adaptive_sim import compare
+        sm = spec.sampling
+        return [dict(c, compare=compare(c["phi50"], c["width"], allowed_phis(spec), sm.budget,
+                                        sm.batch, n_rep=n_rep, n_boot=n_boot))
+                for c in power_cases(spec, phi50, width)]
     phis = grid_values(spec)["phi"]
     if len(phis) < 2:
         raise CampaignError("grid.phi", "--power needs at least two φ̄ values")
@@ -159,8 +189,36 @@ def _half(width: float, frac_open: float) -> str:
     return txt + (f" (unbounded in {100 * frac_open:.0f} %)" if frac_open >= 0.005 else "")
 
 
+def adaptive_power_summary(spec: CampaignSpec, results: list[dict]) -> str:
+    """``clog plan --power`` of an adaptive campaign: the paper's grid against the adaptive
+    design at the same number of trials, per case."""
+    sm = spec.sampling
+    n_rep = results[0]["compare"]["grid"]["n_rep"] if results else 0
+    lines = [f"{spec.name}: expected 95 % CI of φ̄5 and φ̄95 (half of the median width), the "
+             f"paper's grid against adaptive sampling (rounds of {sm.batch}) at the same trials",
+             "SYNTHETIC planning estimate: logistic truth P = 1/(1 + exp(−(φ̄ − φ̄50)/s)), "
+             f"{n_rep} simulated campaigns per design; no simulation was run"]
+    for r in results:
+        c = r["compare"]
+        head = f"{r['label']}: " if r["label"] else ""
+        lines.append(f"{head}φ̄50 {r['phi50']:g}, s {r['width']:g} → true φ̄5 {c['truth'][0]:.3g}, "
+                     f"φ̄95 {c['truth'][1]:.3g}; {c['n_trials']} trials")
+        for name, d, what in (("grid", c["grid"], f"{len(c['grid_phis'])} φ̄ × 10 trials, "
+                               f"{c['grid_phis'][0]:g}–{c['grid_phis'][-1]:g}"),
+                              ("adaptive", c["adaptive"], f"φ̄ from {sm.phi.start:g}–{sm.phi.stop:g}")):
+            lines.append(f"  {name:<8} ({what}) → φ̄5 ± {d['phi5_width'] / 2:.2g} "
+                         f"(coverage {100 * d['phi5_coverage']:.0f} %), φ̄95 ± "
+                         f"{d['phi95_width'] / 2:.2g} (coverage {100 * d['phi95_coverage']:.0f} %)")
+    lines.append("grid: the paper's rule, equally spaced between the largest φ̄ with P ≤ 0.01 and "
+                 "the smallest with P ≥ 0.99 of the guessed truth (told where the transition is); "
+                 "adaptive: starts from nothing. ± : half the median 95 % CI width (clipped to 0–0.36).")
+    return "\n".join(lines)
+
+
 def power_summary(spec: CampaignSpec, results: list[dict]) -> str:
     """``clog plan --power`` in words: "10 trials per φ̄ → φ̄5 ± 0.03, φ̄95 ± 0.03" per case."""
+    if results and "compare" in results[0]:
+        return adaptive_power_summary(spec, results)
     phis = grid_values(spec)["phi"]
     first = results[0]["table"] if results else None
     lines = [f"{spec.name}: expected 95 % CI of φ̄5 and φ̄95 (half of the median width) against "
@@ -202,6 +260,13 @@ def power_json(spec: CampaignSpec, results: list[dict]) -> dict:
             return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
         return v.item() if hasattr(v, "item") else v
 
+    if results and "compare" in results[0]:
+        return {"campaign": spec.name, "synthetic_estimate": True, "sampling": "adaptive",
+                "cases": [{"label": r["label"], "phi50": r["phi50"], "width": r["width"],
+                           "n_trials": r["compare"]["n_trials"],
+                           "grid_phis": r["compare"]["grid_phis"],
+                           "grid": r["compare"]["grid"], "adaptive": r["compare"]["adaptive"]}
+                          for r in results]}
     return {"campaign": spec.name, "synthetic_estimate": True,
             "note": "synthetic-logistic planning estimate; no simulation was run; widths of the "
                     "CIs clipped to 0-0.36; *_frac_unbounded: share of CIs running past 0-0.36 "

@@ -171,3 +171,23 @@ def test_status_shows_rounds_estimates_and_widths(tmp_path):
     assert "40 done, 0 failed, 0 running, 0 pending" in text
     assert text.count("(2 complete), 20 of 20 trials finished; stopped: budget spent") == 2
     assert text.count("φ̄5 ") == 2 and text.count("width ") == 4
+
+
+def test_plan_and_plan_power_of_an_adaptive_campaign(tmp_path):
+    from click.testing import CliRunner
+    from clogcampaign.cli import main
+    camp = _campaign(tmp_path, budget=20, batch=10)
+    out = CliRunner().invoke(main, ["plan", str(camp)])
+    assert out.exit_code == 0, out.output
+    assert "sampling: adaptive: 20 trials per combination in rounds of 10" in out.output
+    assert "trials: at most 40" in out.output and " phi " in out.output
+    out = CliRunner().invoke(main, ["plan", str(camp), "--power", "--n-rep", "10",
+                                    "--json", str(tmp_path / "p.json")])
+    assert out.exit_code == 0, out.output
+    lines = out.output.splitlines()
+    assert any(l.startswith("  grid     (2 φ̄ × 10 trials") for l in lines), out.output
+    assert any(l.startswith("  adaptive (φ̄ from 0.01–0.3) → φ̄5 ± ") for l in lines), out.output
+    import json
+    case = json.loads((tmp_path / "p.json").read_text())["cases"][0]
+    assert case["n_trials"] == 20 and case["grid"]["n_rep"] == case["adaptive"]["n_rep"] == 10
+    assert not (tmp_path / "runs").exists()

@@ -45,7 +45,7 @@ def plan(file, power, phi50, width, n_rep, json_path):
         click.echo(f"{k}: {v}")
     import pandas as pd
     df = pd.DataFrame(rows)
-    shown = [c for c in df.columns if c in spec.grid or c in PLAN_COLUMNS]
+    shown = [c for c in df.columns if c in spec.grid or c == "phi" or c in PLAN_COLUMNS]
     with pd.option_context("display.max_rows", 500, "display.width", 250,
                            "display.float_format", "{:.4g}".format):
         click.echo(df[shown].rename(columns=column_header).to_string(index=False))
