@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
-.PHONY: install test verify run bench clean test-slurm test-browser reference-case-page
+.PHONY: install test verify run bench clean test-slurm test-browser reference-case-page adaptive-page
 
 install: $(STAMP)
 
@@ -55,6 +55,11 @@ reference-case-page: install
 	$(BIN)/clog verify --only dem --json docs/reference-case/dem-verify.json >/dev/null
 	$(BIN)/python -m analysis.reference_case campaigns/reference-case/study.yaml \
 	  --arch-json docs/reference-case/dem-verify.json --doc docs/reference-case.md
+
+# docs/adaptive-sampling.md and its figure: adaptive φ̄ sampling against the paper's grid on the
+# synthetic-logistic model (200 simulated campaigns per shape, in-process; minutes on one core).
+adaptive-page: install
+	$(BIN)/python -m analysis.adaptive_study --doc docs/adaptive-sampling.md
 
 bench: install
 	$(BIN)/clog bench lbm

@@ -45,6 +45,9 @@ def select_point(spec, assignments):
 
 def run_single(file, assignments, trial_index, vtk_dir=None, every=1000):
     spec, _ = load_campaign(file)
+    if spec.sampling.mode == "adaptive":
+        raise CampaignError("sampling", "clog trial needs a grid campaign (mode: grid); an adaptive "
+                            "campaign's φ̄ and trials come from its rounds (clog status shows them)")
     if trial_index >= spec.trials:
         raise CampaignError("--trial", f"must be < trials = {spec.trials}")
     point = select_point(spec, assignments)
