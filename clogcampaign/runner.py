@@ -249,11 +249,19 @@ def _run_adaptive(spec: CampaignSpec, text: str, store: Store, *, workers, execu
         states[comb] = combination_state(spec, states[comb].comb, lookup)
         return _cap(states[comb].pending())
 
+    def _total():
+        """Trials the campaign will have run: a stopped combination's planned ones, the budget
+        of the others."""
+        return sum(len(s.planned()) if s.stopped else spec.sampling.budget for s in states.values())
+
+    summary.total = _total()
     pending = _cap(pending)
     if not pending:
         return summary
-    return _drive(spec, text, store, summary, pending, workers=workers, executor=executor,
-                  scheduler=scheduler, slurm=slurm, progress=progress, on_recorded=next_round)
+    _drive(spec, text, store, summary, pending, workers=workers, executor=executor,
+           scheduler=scheduler, slurm=slurm, progress=progress, on_recorded=next_round)
+    summary.total = _total()
+    return summary
 
 
 def _drive(spec: CampaignSpec, text: str, store: Store, summary: RunSummary, pending: list, *,

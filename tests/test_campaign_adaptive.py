@@ -136,7 +136,7 @@ def test_stop_at_target_width_and_budget_trims_the_last_round(tmp_path):
     for s in states:
         assert s.stopped == "target" and len(s.rounds) < 6
         assert max(s.fit["hi"] - s.fit["lo"]) <= 0.2
-    assert summary.done == sum(len(s.planned()) for s in states) < 2 * 60
+    assert summary.done == summary.total == sum(len(s.planned()) for s in states) < 2 * 60
     camp = _campaign(tmp_path, name="trim", budget=25, batch=10)
     spec, st, _ = _run(camp, tmp_path / "b")
     _, _, states = _sequence(spec, st)
