@@ -40,30 +40,42 @@ def run_shape(phi5, phi95, n_rep, n_boot, batch, seed, allowed, trials_per_phi=1
     n_grid = grid.size * trials_per_phi
     n_max = int(np.ceil(reach * n_grid / batch) * batch)
     checks = list(range(2 * batch, n_max + 1, batch))
-    g, a = [], {n: [] for n in checks}
+    # the adaptive design as a user would start it (the whole allowed range), and told the same
+    # bracket as the grid (its φ̄ limited to the grid's range): the share due to prior knowledge
+    ranges = {"adaptive": np.asarray(allowed),
+              "bracketed": np.asarray(allowed)[(allowed >= grid.min() - 1e-12)
+                                               & (allowed <= grid.max() + 1e-12)]}
+    g = []
+    a = {k: {n: [] for n in checks} for k in ranges}
     for r in range(n_rep):
         rng = np.random.default_rng([seed, r])
         gx = np.repeat(grid, trials_per_phi)
         gy = rng.random(gx.size) < prob(gx, phi50, s)
         g.append(ci_record(gx, gy, truth, n_boot, np.random.default_rng([seed, r, 1])))
-        _, _, snaps = adaptive_run(phi50, s, allowed, n_max, batch, rng, checkpoints=set(checks))
-        for n, (x, y) in snaps.items():
-            a[n].append(ci_record(x, y, truth, n_boot, np.random.default_rng([seed, r, 2, n])))
-    return {"phi5": phi5, "phi95": phi95, "phi50": phi50, "s": s, "grid_phis": grid.tolist(),
-            "n_grid": n_grid, "grid": summarise(g), "checks": checks,
-            "adaptive": {n: summarise(a[n]) for n in checks}}
+        for v, (k, allow) in enumerate(ranges.items()):
+            _, _, snaps = adaptive_run(phi50, s, allow, n_max, batch,
+                                       np.random.default_rng([seed, r, 3, v]),
+                                       checkpoints=set(checks))
+            for n, (x, y) in snaps.items():
+                a[k][n].append(ci_record(x, y, truth, n_boot,
+                                         np.random.default_rng([seed, r, 2, v, n])))
+    out = {"phi5": phi5, "phi95": phi95, "phi50": phi50, "s": s, "grid_phis": grid.tolist(),
+           "n_grid": n_grid, "grid": summarise(g), "checks": checks}
+    for k in ranges:
+        out[k] = {n: summarise(a[k][n]) for n in checks}
+    return out
 
 
-def reached(res: dict, key: str) -> int | None:
+def reached(res: dict, key: str, variant: str = "adaptive") -> int | None:
     """Smallest adaptive trial count whose median width is ≤ the grid's (None: not reached)."""
     target = res["grid"][key]
-    return next((n for n in res["checks"] if res["adaptive"][n][key] <= target), None)
+    return next((n for n in res["checks"] if res[variant][n][key] <= target), None)
 
 
-def _at(res: dict, n: int) -> dict:
+def _at(res: dict, n: int, variant: str = "adaptive") -> dict:
     """Adaptive summary at trial count ``n`` (the nearest checkpoint not above it)."""
     ok = [c for c in res["checks"] if c <= n]
-    return res["adaptive"][ok[-1]] if ok else res["adaptive"][res["checks"][0]]
+    return res[variant][ok[-1]] if ok else res[variant][res["checks"][0]]
 
 
 def plot(results: dict, png: str) -> None:
@@ -76,6 +88,8 @@ def plot(results: dict, png: str) -> None:
         for key, style, label in (("phi5_width", "-", "φ̄5"), ("phi95_width", "--", "φ̄95")):
             ax.plot(n, [res["adaptive"][c][key] for c in n], style, color="C0",
                     label=f"adaptive {label}")
+            ax.plot(n, [res["bracketed"][c][key] for c in n], style, color="C2", lw=1,
+                    label=f"adaptive in the grid's bracket {label}")
             ax.plot([res["n_grid"]], [res["grid"][key]], "o" if key == "phi5_width" else "s",
                     color="C3", label=f"grid {label}")
             ax.axhline(res["grid"][key], color="C3", ls=":", lw=0.8)
@@ -149,24 +163,46 @@ def render(results: dict, png_rel: str, meta: dict) -> str:
                  f"{'met' if met else 'not met'} | "
                  + (f"{_pct(cov['phi5_coverage'])} / {_pct(cov['phi95_coverage'])}" if cov else "—")
                  + " |")
+    L += ["", "## Adaptive sampling told the grid's bracket", "",
+          "The same design with its φ̄ limited to the grid's range (the knowledge the grid is "
+          "given), to separate what the design saves from what prior knowledge saves.", "",
+          "| shape | grid trials | trials for both widths | share | φ̄5 / φ̄95 width at 50 % of the "
+          "grid's trials | coverage there φ̄5 / φ̄95 |", "|---|---|---|---|---|---|"]
+    for name, r in results.items():
+        n5, n95 = reached(r, "phi5_width", "bracketed"), reached(r, "phi95_width", "bracketed")
+        both = max(n5, n95) if n5 is not None and n95 is not None else None
+        nmax = r["checks"][-1]
+        h = _at(r, r["n_grid"] // 2, "bracketed")
+        verdicts.append((name + " (bracket given)", both is not None and both <= r["n_grid"] / 2,
+                         both / r["n_grid"] if both else None))
+        L.append(f"| {name} | {r['n_grid']} | {both if both else f'> {nmax}'} | "
+                 f"{_pct(both / r['n_grid']) if both else '> ' + _pct(nmax / r['n_grid'])} | "
+                 f"{h['phi5_width']:.3f} / {h['phi95_width']:.3f} | "
+                 f"{_pct(h['phi5_coverage'])} / {_pct(h['phi95_coverage'])} |")
     L += ["", "## Verdict", ""]
-    met = [v for v in verdicts if v[1]]
-    L.append(("The target — the grid's widths with ≤ 50 % of its trials — is met for "
-              + ", ".join(v[0] for v in met) + "; " if met else
-              "The target — the grid's widths with ≤ 50 % of its trials — is **not met** for any "
-              "shape; ")
-             + ("not met for " + ", ".join(v[0] for v in verdicts if not v[1]) + "."
-                if len(met) < len(verdicts) else "met for every shape."))
+    met = [v[0] for v in verdicts if v[1]]
+    missed = [f"{v[0]} ({_pct(v[2]) if v[2] else 'not reached'} of the grid's trials)"
+              for v in verdicts if not v[1]]
+    L.append("Target: the grid's widths with ≤ 50 % of its trials. "
+             + (f"Met: {', '.join(met)}. " if met else "Met for no shape. ")
+             + (f"**Not met**: {'; '.join(missed)}." if missed else ""))
     keys = ("phi5_coverage", "phi95_coverage")
     cov_g = [r["grid"][k] for r in results.values() for k in keys]
     cov_a = [_at(r, r["n_grid"])[k] for r in results.values() for k in keys]
     cov_h = [_at(r, r["n_grid"] // 2)[k] for r in results.values() for k in keys]
+    low = [f"{name} {'φ̄5' if k.startswith('phi5') else 'φ̄95'} {lab} {_pct(v)}"
+           for name, r in results.items() for k in keys
+           for lab, v in (("grid", r["grid"][k]), ("adaptive", _at(r, r["n_grid"])[k]),
+                          ("bracketed", _at(r, r["n_grid"], "bracketed")[k]))
+           if not 0.90 <= v <= 0.98]
     se = np.sqrt(0.95 * 0.05 / meta["n_rep"])
     L += ["", f"Coverage (required 90–98 %): grid {_pct(min(cov_g))}–{_pct(max(cov_g))}; adaptive "
           f"at the grid's trial count {_pct(min(cov_a))}–{_pct(max(cov_a))}, at half of it "
           f"{_pct(min(cov_h))}–{_pct(max(cov_h))} (φ̄5 and φ̄95, all shapes; one coverage from "
           f"{meta['n_rep']} campaigns has a standard error of about {_pct(se)}). Early rounds "
-          "(20–30 trials) cover less; see the last table.", "",
+          "(20–30 trials) cover less; see the last table. "
+          + (f"Outside 90–98 % at the grid's trial count: {'; '.join(low)}." if low
+             else "Every coverage at the grid's trial count is within 90–98 %."), "",
           "## Every checkpoint", "",
           "| shape | adaptive trials | φ̄5 width | φ̄95 width | coverage φ̄5 | coverage φ̄95 |",
           "|---|---|---|---|---|---|"]

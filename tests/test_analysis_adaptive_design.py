@@ -68,6 +68,7 @@ def test_study_page_is_generated_with_its_figure(tmp_path):
     assert "2 simulated campaigns per shape, 20 bootstrap resamples per fit" in text
     for needle in ("## Equal trial counts", "## Trials at which adaptive sampling reaches the grid's width",
                    "| reference |", "| steep |", "| shallow |", "## Verdict", "Coverage (required 90–98 %)",
+                   "## Adaptive sampling told the grid's bracket", "Target: the grid's widths with ≤ 50 %",
                    "![median CI width against trials](adaptive-sampling.png)"):
         assert needle in text, needle
     assert (tmp_path / "adaptive-sampling.png").stat().st_size > 10_000
