@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .adaptive_sim import adaptive_run, ci_record, paper_grid, prob, summarise, truth_quantiles
-from .design import allowed_values
+from .design import allowed_values, best_design_share
 
 COMMAND = "python -m analysis.adaptive_study --doc docs/adaptive-sampling.md"
 
@@ -179,13 +179,29 @@ def render(results: dict, png_rel: str, meta: dict) -> str:
                  f"{_pct(both / r['n_grid']) if both else '> ' + _pct(nmax / r['n_grid'])} | "
                  f"{h['phi5_width']:.3f} / {h['phi95_width']:.3f} | "
                  f"{_pct(h['phi5_coverage'])} / {_pct(h['phi95_coverage'])} |")
+    L += ["", "## The best any design can do", "",
+          "The fewest trials with which any design on the allowed φ̄ (steps of 0.01 in 0.01–0.36) "
+          "matches the grid's asymptotic Var(φ̄5) and Var(φ̄95) at once when the true curve is "
+          "known (inverse Fisher information of the log-odds model, delta method; every two- and "
+          "three-point design searched, `analysis.design.best_design_share`). No sequential "
+          "design, which must first find the curve, can beat it.", "",
+          "| shape | best design φ̄ (weights) | its share of the grid's trials |", "|---|---|---|"]
+    bounds = {}
+    for name, r in results.items():
+        b = best_design_share(r["phi5"], r["phi95"], r["grid_phis"], meta["allowed"])
+        bounds[name] = b["share"]
+        L.append(f"| {name} | " + ", ".join(f"{p:g} ({w:.2f})" for p, w in zip(b["phis"], b["weights"]))
+                 + f" | {_pct(b['share'])} |")
     L += ["", "## Verdict", ""]
     met = [v[0] for v in verdicts if v[1]]
     missed = [f"{v[0]} ({_pct(v[2]) if v[2] else 'not reached'} of the grid's trials)"
               for v in verdicts if not v[1]]
     L.append("Target: the grid's widths with ≤ 50 % of its trials. "
              + (f"Met: {', '.join(met)}. " if met else "Met for no shape. ")
-             + (f"**Not met**: {'; '.join(missed)}." if missed else ""))
+             + (f"**Not met**: {'; '.join(missed)}." if missed else "")
+             + f" Against this grid the target is out of reach of any design: even knowing the "
+               f"true curve, the best one needs {_pct(min(bounds.values()))}–"
+               f"{_pct(max(bounds.values()))} of the grid's trials (previous section).")
     keys = ("phi5_coverage", "phi95_coverage")
     cov_g = [r["grid"][k] for r in results.values() for k in keys]
     cov_a = [_at(r, r["n_grid"])[k] for r in results.values() for k in keys]
@@ -238,7 +254,7 @@ def main(argv=None) -> int:
     results = {name: run_shape(p5, p95, a.n_rep, a.n_boot, a.batch, [a.seed, i], allowed)
                for i, (name, p5, p95) in enumerate(SHAPES)}
     meta = {"n_rep": a.n_rep, "n_boot": a.n_boot, "batch": a.batch, "seed": a.seed,
-            "seconds": time.perf_counter() - t0}
+            "seconds": time.perf_counter() - t0, "allowed": allowed}
     doc = Path(a.doc) if a.doc else None
     png = Path(a.png) if a.png else (doc.with_suffix(".png") if doc else Path("adaptive-sampling.png"))
     plot(results, str(png))

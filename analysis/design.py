@@ -30,7 +30,7 @@ import numpy as np
 from .bootstrap import estimator, logit
 from .logistic import SEP_COMPLETE, SEP_CONSTANT, separation_1d
 
-__all__ = ["allowed_values", "next_phis", "design_criterion", "RULES"]
+__all__ = ["allowed_values", "next_phis", "design_criterion", "RULES", "best_design_share"]
 
 #: What :func:`next_phis` did, for status lines and tests.
 RULES = ("start", "bracket-up", "bracket-down", "bisect-gap", "c-optimal", "spread-overlap")
@@ -140,3 +140,58 @@ def next_phis(allowed, x, y, batch: int, probabilities=(0.05, 0.95)) -> tuple[np
         lo, hi = min(max0, min1), max(max0, min1)
         return np.sort(_spread(allowed[(allowed >= lo) & (allowed <= hi)], batch)), "spread-overlap"
     return np.sort(_c_optimal(allowed, u, m, b, batch, probabilities)), "c-optimal"
+
+
+def _quantile_variances(x, w, b0, b1, quantiles=(0.05, 0.95)):
+    """Asymptotic Var(φ̄_q) per trial for design points ``x`` with weights ``w`` (summing to 1)
+    under the log-odds model (4.1) with intercept b0 and slope b1 (inverse Fisher information,
+    delta method); inf where the information is singular."""
+    p = 1.0 / (1.0 + np.exp(-(b0 + b1 * x)))
+    X = np.stack([np.ones_like(x), x], axis=-1)
+    M = np.einsum("...i,...ij,...ik->...jk", w * p * (1 - p), X, X)
+    det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] ** 2
+    out = []
+    for q in quantiles:
+        phq = (logit(q) - b0) / b1
+        c = np.array([-1.0 / b1, -phq / b1])
+        # c^T M^-1 c for a 2x2 M
+        v = (c[0] ** 2 * M[..., 1, 1] - 2 * c[0] * c[1] * M[..., 0, 1] + c[1] ** 2 * M[..., 0, 0])
+        out.append(np.where(det > 1e-300, v / np.where(det > 1e-300, det, 1.0), np.inf))
+    return np.stack(out, axis=-1)
+
+
+def best_design_share(phi5: float, phi95: float, grid_phis, allowed, n_weights: int = 49) -> dict:
+    """The fewest trials, as a share of a design's, with which any design on the ``allowed`` φ̄
+    matches its asymptotic Var(φ̄5) and Var(φ̄95) at once when the true curve is known (the
+    log-odds model through φ̄5 and φ̄95): a lower bound on what a sequential design can save
+    against equal trials at ``grid_phis``. Searched over every two- and three-point design on
+    the allowed values (an optimum for two quantiles of a two-parameter model needs at most
+    three points), with weights in steps of 1/(n_weights + 1).
+    Returns {"share", "phis", "weights"}."""
+    b1 = (logit(0.95) - logit(0.05)) / (phi95 - phi5)
+    b0 = logit(0.05) - b1 * phi5
+    g = np.asarray(grid_phis, dtype=float)
+    vg = _quantile_variances(g, np.full(g.size, 1.0 / g.size), b0, b1)
+    a = np.asarray(allowed, dtype=float)
+    ws = np.arange(1, n_weights + 1) / (n_weights + 1)
+    best = (np.inf, None, None)
+    i, j = np.triu_indices(a.size, 1)
+    x2 = np.stack([a[i], a[j]], 1)[:, None, :]                       # pairs × weights
+    w2 = np.stack([ws, 1 - ws], 1)[None, :, :]
+    share2 = (_quantile_variances(np.broadcast_to(x2, (x2.shape[0], ws.size, 2)), w2, b0, b1)
+              / vg).max(-1)
+    k = np.unravel_index(np.argmin(share2), share2.shape)
+    best = (float(share2[k]), x2[k[0], 0].tolist(), w2[0, k[1]].tolist())
+    coarse = np.arange(1, 10) / 10
+    w3 = np.array([(u, v, 1 - u - v) for u in coarse for v in coarse if u + v < 1 - 1e-9])
+    for t in range(a.size - 2):
+        for u in range(t + 1, a.size - 1):
+            x3 = np.stack([np.full(a.size - u - 1, a[t]), np.full(a.size - u - 1, a[u]),
+                           a[u + 1:]], 1)[:, None, :]
+            sh = (_quantile_variances(np.broadcast_to(x3, (x3.shape[0], len(w3), 3)),
+                                      w3[None], b0, b1) / vg).max(-1)
+            m = np.unravel_index(np.argmin(sh), sh.shape)
+            if sh[m] < best[0]:
+                best = (float(sh[m]), x3[m[0], 0].tolist(), w3[m[1]].tolist())
+    return {"share": best[0], "phis": [round(v, 4) for v in best[1]],
+            "weights": [round(v, 4) for v in best[2]]}

@@ -3,6 +3,7 @@ separation, bisection of a gap, c-optimal otherwise; and the study page's genera
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from analysis.design import allowed_values, design_criterion, next_phis
 
@@ -72,3 +73,16 @@ def test_study_page_is_generated_with_its_figure(tmp_path):
                    "![median CI width against trials](adaptive-sampling.png)"):
         assert needle in text, needle
     assert (tmp_path / "adaptive-sampling.png").stat().st_size > 10_000
+
+
+def test_best_design_share_is_a_bound_the_optimum_itself_cannot_beat():
+    from analysis.design import best_design_share
+    allowed = np.round(np.arange(0.01, 0.3601, 0.01), 2)
+    grid = np.linspace(0.08, 0.17, 10).round(2)
+    b = best_design_share(0.10, 0.15, grid, allowed)
+    assert 0.3 < b["share"] < 1.0 and len(b["phis"]) in (2, 3)
+    # the best design, given as the design to match, cannot be matched with fewer trials
+    again = best_design_share(0.10, 0.15, b["phis"], allowed)
+    if len(b["phis"]) == 2 and abs(b["weights"][0] - 0.5) < 1e-9:
+        assert again["share"] == pytest.approx(1.0, abs=1e-6)
+    assert again["share"] <= 1.0 + 1e-9
