@@ -7,12 +7,9 @@ BGK is TRT with ω⁻ = ω⁺ = 1/τ. TRT (Ginzburg et al. 2008, Commun. Comput.
 Λ = (1/ω⁺ − ½)(1/ω⁻ − ½) = 3/16 is chosen by :func:`solver.lbm.lattice.trt_tau_minus`.
 Lattice units throughout; computed in the float type of the populations.
 """
-from numba import njit
-
 from solver.lbm._typed import consts
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def moments(f):
     """Density ρ = Σ f_i and momentum j = Σ f_i c_i of a 19-tuple f (lattice units)."""
     f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
@@ -23,7 +20,6 @@ def moments(f):
     return rho, jx, jy, jz
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def collide_trt(f, feq, omega_plus, omega_minus):
     """19-tuple of TRT collision increments Ω_i (BGK when ``omega_minus == omega_plus``); lattice units."""
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(omega_plus)
@@ -69,7 +65,6 @@ def collide_trt(f, feq, omega_plus, omega_minus):
     return (o0, o1, o2, o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15, o16, o17, o18,)
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus):
     """Post-collision 19-tuple f + Ω_TRT + S_Guo, evaluated pair-wise (i, ī).
 

@@ -5,12 +5,9 @@
 f^eq_i(ρ, u) = w_i ρ [1 + 3 c_i·u + (9/2)(c_i·u)² − (3/2) u²]  (Krüger et al. 2017, eq. 3.54 with
 c_s² = 1/3). Lattice units: ρ in mass per δx³, u in δx/δt. Computed in the float type of ρ.
 """
-from numba import njit
-
 from solver.lbm._typed import consts
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def equilibrium(rho, ux, uy, uz):
     """19-tuple f^eq_i(ρ, u) of the D3Q19 second-order equilibrium (lattice units)."""
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(rho)

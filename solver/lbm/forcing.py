@@ -7,12 +7,9 @@ Guo's (1 − ω/2) w_i [3(c_i − u) + 9(c_i·u)c_i]·F (Seta 2013, Phys. Rev. E
 u = (Σ f_i c_i + F/2)/ρ. F is force per δx³ (lattice units, mass δx/δt² per δx³). Computed in
 the float type of u.
 """
-from numba import njit
-
 from solver.lbm._typed import consts
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def guo_source(ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus):
     """19-tuple of the Guo forcing source S_i (lattice units), TRT-split (BGK when omega_minus == omega_plus)."""
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(ux)

@@ -44,8 +44,7 @@ import numpy as np
 from numba import njit, prange
 
 from solver.lbm._typed import consts, like
-from solver.lbm.collision import moments, trt_guo_post
-from solver.lbm.psm_node import psm_trt_guo_post
+from solver.lbm.cpu import moments, trt_guo_post, psm_trt_guo_post
 from solver.lbm.flags import WALL, PSM, ALL_SOLID
 
 UNROLL = 1

@@ -7,12 +7,9 @@ Superposition: Ω^s_i = f^eq_i(ρ, u_s) − f_i + (1 − ω)(f_i − f^eq_i(ρ, 
 Both enter f⁺ = f + (1 − B)[Ω + S] + B Ω^s; the force on the solid is −B Σ_i Ω^s_i c_i.
 Lattice units. Any consistent shift of f, f^eq, f^eq_s (f_i − s w_i storage) leaves Ω^s unchanged.
 """
-from numba import njit
-
 from solver.lbm._typed import consts
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def psm_nebb(f, feq, feqs):
     """19-tuple Ω^s_i of the NEBB solid operator; feq = f^eq(ρ,u), feqs = f^eq(ρ,u_s)."""
     f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
@@ -40,7 +37,6 @@ def psm_nebb(f, feq, feqs):
     return (q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18,)
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def psm_superposition(f, feq, feqs, omega_plus):
     """19-tuple Ω^s_i of the superposition solid operator (Noble & Torczynski 1998)."""
     one, half, c15, c3, c45, c9, W0, W1, W2 = consts(omega_plus)
@@ -70,7 +66,6 @@ def psm_superposition(f, feq, feqs, omega_plus):
     return (q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18,)
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def momentum_of(q):
     """Σ_i q_i c_i of a 19-tuple q (lattice units)."""
     mx = (q[1] + q[7] + q[9] + q[11] + q[13]) - (q[2] + q[8] + q[10] + q[12] + q[14])
@@ -79,7 +74,6 @@ def momentum_of(q):
     return mx, my, mz
 
 
-@njit(cache=True, error_model='numpy', fastmath={'arcp', 'contract', 'nsz', 'reassoc'})
 def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz, k_superpose):
     """PSM node update f⁺ = f + (1 − B)[Ω + S] + B Ω^s and the force −B Σ_i Ω^s_i c_i, pair-wise.
 
