@@ -1,0 +1,53 @@
+# The paper's conclusions as data (python -m analysis.reproduction; make reproduction-page).
+# Each claim: the campaigns it reads (campaign names; local/ ones are reduced), its statistic, its
+# pass rules (all must hold; rule kinds in clogcampaign/claims.py) and where it is in the paper.
+# Mechanical unless stated; mu 1.
+title: "Reproduction of the conclusions of Di Vaira et al. (2023)"
+claims:
+  - id: reference
+    title: "Reference case clogs at low φ̄: w/d 1.8, St 0.105 (G 8 MPa/m)"
+    paper: {source: "figures 9(c), 12, 22", value: "five trials at φ̄ 0.07 arrest; φ̄5 below 0.07"}
+    campaigns: [reproduction-reference, reproduction-reference-local]
+    statistic: P
+    rules:
+      - {at_least: 6, of: 10, at: {w_d: 1.8, phi: 0.07}}
+  - id: width-no-clog
+    title: "No clogging at w/d 2.2 and 2.7 (constant G 8 MPa/m)"
+    paper: {source: "figure 13, §4.1", value: "no clog at φ̄ up to 0.36 at w/d 2.2 and 2.7"}
+    campaigns: [reproduction-width, reproduction-width-no-clog-local]
+    statistic: P
+    rules:
+      - {none_of: 20, at: {w_d: 2.2, phi: 0.36}}
+      - {none_of: 20, at: {w_d: 2.7, phi: 0.36}}
+  - id: width-clog
+    title: "Clogging, not certain, at w/d 2.4 and 2.6 (constant G 8 MPa/m)"
+    paper: {source: "figure 13, §4.1", value: "clogs at φ̄ 0.36 at w/d 2.4 and 2.6, with P < 0.95 (no φ̄95)"}
+    campaigns: [reproduction-width, reproduction-width-clog-local]
+    statistic: P
+    rules:
+      - {at_least: 1, of: 20, at: {w_d: 2.4, phi: 0.36}}
+      - {at_least: 1, of: 20, at: {w_d: 2.6, phi: 0.36}}
+      - {P_below: 0.95, of: 20, at: {w_d: 2.4, phi: 0.36}}
+      - {P_below: 0.95, of: 20, at: {w_d: 2.6, phi: 0.36}}
+  - id: width-star
+    title: "The widest clogging width w/d* = 2.6"
+    paper: {source: "figure 13, §4.1", value: "w/d* = 2.6"}
+    campaigns: [reproduction-width]
+    statistic: P
+    rules:
+      - {w_star: 2.6, of: 20, at: {phi: 0.36}}
+  - id: high-st
+    title: "High-St branch: P falls with St (St 0.84 through d = 10 µm, G 8 MPa/m, w/d 1.8)"
+    paper: {source: "figure 16", value: "φ̄5 above the reference case's φ̄5"}
+    campaigns: [reproduction-high-st]
+    statistic: phi5
+    rules:
+      - {phi5_above: {claim: reference, beyond_ci: true}, of: 10, at: {w_d: 1.8}}
+  - id: adhesion
+    title: "Strong wall adhesion clogs at φ̄ 0.01 (A132 18.7e-21 J, A131 10e-21 J, G 2 MPa/m)"
+    paper: {source: "figure 18(a)", value: "P ≥ 0.95 at φ̄ 0.01 (Ad_w ≈ 37, St ≈ 0.026)"}
+    campaigns: [reproduction-adhesion, reproduction-adhesion-local]
+    statistic: P
+    rules:
+      - {at_least: 18, of: 20, at: {w_d: 1.8, phi: 0.01}}
+      - {P_at_least: 0.95, of: 20, at: {w_d: 1.8, phi: 0.01}}

@@ -1,0 +1,73 @@
+"""The claims file (clogcampaign.claims): the shipped file validates, and a malformed one is refused
+with one line naming the field and the allowed values, exit 2, nothing written."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from clogcampaign.claims import load_claims, parse_claims
+from clogcampaign.errors import CampaignError
+
+ROOT = Path(__file__).resolve().parents[1]
+
+GOOD = """\
+claims:
+  - id: ref
+    title: t
+    paper: {source: "figure 9", value: "clogs"}
+    campaigns: [a]
+    statistic: P
+    rules:
+      - {at_least: 6, of: 10, at: {w_d: 1.8, phi: 0.07}}
+  - id: hi
+    title: t
+    paper: {source: "figure 16", value: "above"}
+    campaigns: [b]
+    statistic: phi5
+    rules:
+      - {phi5_above: {claim: ref}, of: 10}
+"""
+
+
+def test_shipped_claims_file_validates_and_names_every_reproduction_campaign():
+    claims = load_claims(ROOT / "campaigns/reproduction/claims.yaml")
+    from clogcampaign.spec import load_campaign
+    names = {load_campaign(f)[0].name for f in (ROOT / "campaigns/reproduction").rglob("*.yaml")
+             if f.name != "claims.yaml"}
+    assert set(claims.campaigns()) <= names
+    assert {"reference", "width-no-clog", "width-clog", "width-star", "high-st", "adhesion"} \
+        == {c.id for c in claims.claims}
+
+
+@pytest.mark.parametrize("edit, where, allowed", [
+    (("at_least: 6, of: 10", "most_of: 6, of: 10"), "claims[0].rules[0]", "at_least, none_of"),
+    (("statistic: P", "statistic: Q"), "claims[0].statistic", "'P', 'phi5' or 'phi95'"),
+    (("{w_d: 1.8, phi: 0.07}", "{wd: 1.8, phi: 0.07}"), "claims[0].rules[0].at.wd", "w_d"),
+    (("{claim: ref}", "{claim: nowhere}"), "claims[1].rules[0].phi5_above.claim", "allowed: ref"),
+    (("of: 10, at:", "of: 10, by: 2, at:"), "claims[0].rules[0].by", "allowed: at, at_least, of"),
+    (("statistic: phi5", "statistic: P"), "claims[1].statistic", "allowed with statistic P"),
+    (("    title: t\n    paper: {source: \"figure 9\"", "    paper: {source: \"figure 9\""),
+     "claims[0].title", "required"),
+])
+def test_malformed_claims_name_the_field(edit, where, allowed):
+    text = GOOD.replace(*edit)
+    assert text != GOOD
+    with pytest.raises(CampaignError) as e:
+        parse_claims(text, source="c.yaml")
+    msg = e.value.one_line()
+    assert where in msg and allowed in msg and "\n" not in msg
+
+
+def test_cli_refuses_a_malformed_claims_file_in_one_line_and_writes_nothing(tmp_path):
+    f = tmp_path / "claims.yaml"
+    f.write_text(GOOD.replace("at_least: 6", "at_least: six"))
+    doc = tmp_path / "page.md"
+    r = subprocess.run([sys.executable, "-m", "analysis.reproduction", "--claims", str(f),
+                        "--doc", str(doc)], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "claims[0].rules[0].at_least" in lines[0] and "integer" in lines[0]
+    assert not doc.exists() and not (tmp_path / "page").exists()
