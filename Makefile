@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
-.PHONY: install test verify run bench clean test-slurm test-browser reference-case-page
+.PHONY: install test verify run bench clean test-slurm test-browser reference-case-page reproduction-page
 
 install: $(STAMP)
 
@@ -55,6 +55,15 @@ reference-case-page: install
 	$(BIN)/clog verify --only dem --json docs/reference-case/dem-verify.json >/dev/null
 	$(BIN)/python -m analysis.reference_case campaigns/reference-case/study.yaml \
 	  --arch-json docs/reference-case/dem-verify.json --doc docs/reference-case.md
+
+# docs/reproduction.md from the committed reproduction records (each store with trial records is
+# collected first; a claim whose campaigns have none reads "no data") and the claims file.
+REPRO_STORES := $(wildcard records/reproduction-*)
+reproduction-page: install
+	@for s in $(REPRO_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
+	  $(BIN)/clog collect $$s || exit 1; done
+	$(BIN)/python -m analysis.reproduction $(REPRO_STORES) --claims campaigns/reproduction/claims.yaml \
+	  --local campaigns/reproduction/local --doc docs/reproduction.md
 
 bench: install
 	$(BIN)/clog bench lbm

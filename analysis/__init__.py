@@ -14,5 +14,8 @@ Modules (imported on demand; importing the package pulls in nothing heavy):
 * :mod:`analysis.survival` — ``fit_survival(ds)``: exponential time-to-clog model, P at any run length.
 * :mod:`analysis.power` — ``power_table(...)``: CI width against trials per φ̄ (``clog plan --power``).
 * :mod:`analysis.plots`, :mod:`analysis.report` — figures and ``write_report(ds, fits, out_dir)``.
+* :mod:`analysis.verdicts` — verdicts of the paper's claims (``clogcampaign.claims``) from datasets,
+  deciding with a reduced scene only in the direction its reduction cannot fake.
+* :mod:`analysis.reproduction` — the reproduction page (``docs/reproduction.md``) and its figures.
 * :mod:`analysis.verification_plots` — solver verification figures (DEM engineer's).
 """

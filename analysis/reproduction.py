@@ -1,0 +1,339 @@
+"""The reproduction page: one row per claim of the paper (``campaigns/reproduction/claims.yaml``)
+with our value, its interval, n, tier and scene and the verdict computed from the claim's rules
+(:mod:`analysis.verdicts`); figures P(φ̄) at the reference case, P against w/d and φ̄5 against St
+where data exist; and what the reduced local campaigns can and cannot decide.
+
+``python -m analysis.reproduction STORES... --claims FILE --doc docs/reproduction.md``
+(``make reproduction-page`` collects the stores first). Each STORE is a store directory with a
+``dataset.nc`` (``clog collect``) or a dataset file; a store without one is listed as such. A
+claims file that does not validate is one line naming the field, exit 2, nothing written.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import xarray as xr
+
+from .tiers import budget_table, write_page
+from .verdicts import (NO_DATA, counts, evaluate, phi5_of, scene_bias, select, wilson)
+
+COMMAND = "python -m analysis.reproduction"
+
+
+def load_stores(paths) -> tuple[dict[str, xr.Dataset], list[str]]:
+    """{campaign name: dataset} of the stores that have a dataset, and the paths that have none."""
+    out, missing = {}, []
+    for p in paths:
+        p = Path(p)
+        f = p / "dataset.nc" if p.is_dir() else p
+        if not f.is_file():
+            missing.append(str(p))
+            continue
+        with xr.open_dataset(f) as ds:
+            ds = ds.load()
+        out[str(ds.attrs.get("campaign_name", p.name))] = ds
+    return out, missing
+
+
+def _save(fig, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+
+
+def _label(name: str, ds: xr.Dataset) -> str:
+    b = scene_bias(str(ds.attrs.get("reduced_scene_differs", "none")))
+    return f"{name} ({ds.attrs.get('fidelity', '?')}{', reduced scene' if b.reduced else ''})"
+
+
+def figure_p_phi(datasets: dict, names: list[str], path: Path) -> bool:
+    """P(φ̄) with Wilson intervals per campaign of the reference case; False when no data."""
+    have = [n for n in names if n in datasets]
+    if not have:
+        return False
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for i, n in enumerate(have):
+        ds = datasets[n]
+        phis, p, lo, hi = [], [], [], []
+        for phi in np.atleast_1d(np.asarray(ds["phi"], dtype=float)):
+            sub = select(ds, {"phi": phi})
+            c, d = counts(sub)
+            if not d:
+                continue
+            wl, wh = wilson(c, d)
+            phis.append(phi)
+            p.append(c / d)
+            lo.append(c / d - wl)
+            hi.append(wh - c / d)
+        ax.errorbar(np.array(phis) + 0.001 * i, p, yerr=[lo, hi], fmt="o-", capsize=3,
+                    label=_label(n, ds))
+    ax.axvline(0.07, color="0.6", ls=":", label="φ̄ 0.07 (figure 9c)")
+    ax.set_xlabel("φ̄")
+    ax.set_ylabel("P(clog), Wilson 95 %")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_title("Reference case w/d 1.8, G 8 MPa/m")
+    ax.legend(fontsize=7)
+    _save(fig, path)
+    plt.close(fig)
+    return True
+
+
+def figure_p_width(datasets: dict, names: list[str], phi: float, path: Path) -> bool:
+    have = [n for n in names if n in datasets and "w_d" in datasets[n].coords]
+    if not have:
+        return False
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for i, n in enumerate(have):
+        ds = datasets[n]
+        ws, p, lo, hi = [], [], [], []
+        for w in np.atleast_1d(np.asarray(ds["w_d"], dtype=float)):
+            sub = select(ds, {"w_d": w, "phi": phi})
+            if sub is None:
+                continue
+            c, d = counts(sub)
+            if not d:
+                continue
+            wl, wh = wilson(c, d)
+            ws.append(w)
+            p.append(c / d)
+            lo.append(c / d - wl)
+            hi.append(wh - c / d)
+        if ws:
+            ax.errorbar(np.array(ws) + 0.01 * i, p, yerr=[lo, hi], fmt="o", capsize=3,
+                        label=_label(n, ds))
+    ax.axvline(2.6, color="0.6", ls=":", label="w/d* 2.6 (paper)")
+    ax.set_xlabel("w/d")
+    ax.set_ylabel(f"P(clog) at φ̄ {phi:g}, Wilson 95 %")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_title("Width regions at constant G 8 MPa/m")
+    ax.legend(fontsize=7)
+    _save(fig, path)
+    plt.close(fig)
+    return True
+
+
+def _st(ds: xr.Dataset) -> float:
+    for k in ("St", "derived_St"):
+        if k in ds:
+            v = np.unique(np.asarray(ds[k], dtype=float).ravel())
+            if v.size == 1:
+                return float(v[0])
+    return math.nan
+
+
+def figure_phi5_st(datasets: dict, names: list[str], path: Path, n_boot: int) -> bool:
+    pts = []
+    for n in names:
+        if n not in datasets:
+            continue
+        f = phi5_of(datasets[n], {}, 1, n_boot)
+        st = _st(datasets[n])
+        if f is None or not math.isfinite(st) or not math.isfinite(f.value):
+            continue
+        pts.append((n, st, f))
+    if not pts:
+        return False
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for n, st, f in pts:
+        lo = f.lo if math.isfinite(f.lo) else 0.0
+        hi = f.hi if math.isfinite(f.hi) else 0.36
+        ax.errorbar([st], [f.value], yerr=[[f.value - lo], [hi - f.value]], fmt="o", capsize=3,
+                    label=_label(n, datasets[n]))
+    ax.set_xscale("log")
+    ax.set_xlabel("St")
+    ax.set_ylabel("φ̄5, bootstrap 95 % CI")
+    ax.set_title("φ̄5 against St, w/d 1.8")
+    ax.legend(fontsize=7)
+    _save(fig, path)
+    plt.close(fig)
+    return True
+
+
+def local_section(claims, local_dir: Path | None) -> list[str]:
+    """What the reduced local campaigns can and cannot decide, from their campaign files."""
+    from clogcampaign.errors import CampaignError
+    from clogcampaign.spec import load_campaign, scene_differences
+    L = ["## What the reduced local run can decide", ""]
+    if local_dir is None or not local_dir.is_dir():
+        return L + ["No local campaign directory given.", ""]
+    specs = {}
+    for f in sorted(local_dir.glob("*.yaml")):
+        try:
+            spec, _ = load_campaign(f)
+        except CampaignError as exc:
+            return L + [f"Local campaign {f.name} does not validate: {exc.one_line()}", ""]
+        specs[spec.name] = (f, spec)
+    L += [f"From the campaign files in `{local_dir}`. A reduced scene decides a rule only in the "
+          "direction its reduction cannot fake: a smaller h/d or shorter cell raises P (it can "
+          "confirm \"no clogging\", refute \"clogging\"); a shorter D̄ lowers P (it can confirm "
+          "\"clogging\", refute \"no clogging\"); a trend rule in a reduced scene is provisional. "
+          "A cheaper tier decides only within its measured error budget (table below).", "",
+          "| claim | local campaign | tier | reduction | trials | projected cost (`clog plan`), h "
+          "| can decide | cannot decide |",
+          "|---|---|---|---|---|---|---|---|"]
+    from clogcampaign.collect import fidelity_attrs
+    from clogcampaign.plan import plan_table
+    cost = {}
+    for name, (f, spec) in specs.items():
+        info, prow = plan_table(spec)
+        secs = [r.get("est_trial_s") for r in prow]
+        cost[name] = (info["trials"], sum(secs) * spec.trials / 3600
+                      if all(s is not None for s in secs) else math.nan)
+    for cl in claims.claims:
+        local = [c for c in cl.campaigns if c in specs]
+        if not local:
+            L.append(f"| {cl.id} | – | – | – | – | – | nothing | the claim (no local campaign: it needs "
+                     "the paper scene; see its campaign) |")
+            continue
+        for name in local:
+            f, spec = specs[name]
+            diffs = scene_differences(spec.scene)
+            b = scene_bias(diffs)
+            can, cannot = [], []
+            for r in claims.rules[cl.id]:
+                d = r.direction
+                if b.unknown or (b.raises and b.lowers):
+                    cannot.append(f"{r.kind()} (either way)")
+                elif d == "trend":
+                    cannot.append(f"{r.kind()} (trend: provisional only)")
+                else:
+                    ok_pass, ok_fail = ((not b.raises, not b.lowers) if d == "clogging"
+                                        else (not b.lowers, not b.raises))
+                    what = r.kind() + (f" at {', '.join(f'{k} {v:g}' for k, v in r.at.items())}"
+                                       if r.at else "")
+                    if ok_pass:
+                        can.append(f"{what}: a pass")
+                    if ok_fail:
+                        can.append(f"{what}: a failure")
+                    if not ok_pass:
+                        cannot.append(f"{what}: a pass")
+                    if not ok_fail:
+                        cannot.append(f"{what}: a failure")
+            L.append(f"| {cl.id} | {name} (`{f.name}`) | {spec.scene.fidelity} | "
+                     f"{'; '.join(diffs) or 'none'} | {cost[name][0]} | {cost[name][1]:.2f} | "
+                     f"{'; '.join(can) or '–'} | "
+                     f"{'; '.join(cannot) or '–'} |")
+    total = sum(h for _, h in cost.values())
+    L += ["", f"Projected cost of the local run in all: {total:.2f} core-hours (`clog plan`'s cost "
+          "model: the tier's measured seconds per step × steps to D̄ stop × fluid nodes; an upper "
+          "bound, as a clogged trial stops early).", ""]
+    cells = [SimpleNamespace(scene="", phi=0.0, tier=spec.scene.fidelity,
+                             budget=fidelity_attrs(spec)["fidelity_budget"]) for _, spec in specs.values()]
+    return L + [f"The local campaigns' tier{'s' if len({c.tier for c in cells}) > 1 else ''}, "
+                "measured error budget per verification case (a local row's verdict holds only within it; the "
+                "clogging-level check of the tiers is docs/tier-check.md):", ""] \
+        + budget_table(cells)[4:]
+
+
+def render(claims, rows, datasets, sources, missing, figures, local_lines, claims_path) -> str:
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    L = [f"# {claims.title}", "",
+         f"Generated by `{COMMAND} {' '.join(sources)} --claims {claims_path} --doc …` "
+         f"(`make reproduction-page`) on {now}. Do not edit by hand: every number and verdict is "
+         "computed from the claims file and the collected datasets.", "",
+         "The verdict of each row is computed from the claim's rules (all must hold) on the trials "
+         "with status done: P = N_clog/N_done with its Wilson 95 % interval, φ̄5 with its BCa "
+         "bootstrap 95 % CI. **not enough trials**: a rule's outcome is still open with the trials "
+         "done; **not decided by this scene**: the scene's reduction could have produced the "
+         "outcome; **no data**: no campaign of the claim has a dataset yet. A reduced-scene row "
+         "(scene column) is never the paper's numbers.", ""]
+    if missing:
+        L += ["Stores given without a dataset (not collected or not run): "
+              + ", ".join(f"`{m}`" for m in missing) + ".", ""]
+    L += ["| claim | paper (source) | campaign | ours (interval) | n | tier | scene | verdict |",
+          "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        scene = f"**reduced**: {r.scene}" if r.reduced else r.scene
+        verdict = r.verdict if r.verdict != NO_DATA else "no data (not run yet)"
+        L.append(f"| **{r.claim}**: {r.title} | {r.paper_value} ({r.source}) | {r.campaign} | "
+                 f"{r.ours} | {r.n} | {r.tier} | {scene} | {verdict} |")
+    L.append("")
+    L += ["## Rules", ""]
+    for cl in claims.claims:
+        L.append(f"- **{cl.id}** ({cl.statistic}): "
+                 + "; ".join(_rule_text(r) for r in claims.rules[cl.id]))
+    L.append("")
+    L += ["## Figures", ""]
+    for title, fname, why in figures:
+        L += [f"### {title}", ""]
+        L += [f"![{title}]({fname})" if fname else f"No figure: {why}.", ""]
+    L += local_lines
+    cells = [SimpleNamespace(scene="", phi=0.0, tier=str(ds.attrs.get("fidelity", "?")),
+                             budget=str(ds.attrs.get("fidelity_budget", ""))) for ds in datasets.values()]
+    L += budget_table(cells) or ["## Measured error budget of the tiers", "",
+                                 "No dataset yet: see `docs/speed-vs-error.md` for each tier's budget.", ""]
+    return "\n".join(L)
+
+
+def _rule_text(r) -> str:
+    at = ", ".join(f"{'φ̄' if k == 'phi' else k} {v:g}" for k, v in r.at.items())
+    k = r.kind()
+    text = {"at_least": lambda: f"≥ {r.at_least} of {r.of} clog",
+            "none_of": lambda: f"0 of {r.none_of} clog",
+            "P_below": lambda: f"N_clog/N_done < {r.P_below:g} (with ≥ {r.of} trials)",
+            "P_at_least": lambda: f"Wilson 95 % upper end ≥ {r.P_at_least:g} (with ≥ {r.of} trials)",
+            "phi5_above": lambda: (f"φ̄5 above claim {r.phi5_above.claim}'s φ̄5"
+                                   + (" beyond both bootstrap CIs" if r.phi5_above.beyond_ci else "")
+                                   + f" ({r.of} trials per φ̄)"),
+            "w_star": lambda: f"widest clogging w/d is {r.w_star:g}, every wider tested w/d 0 of {r.of}"}[k]()
+    return f"{text} at {at}" if at else text
+
+
+def main(argv=None) -> int:
+    from clogcampaign.claims import load_claims
+    from clogcampaign.errors import CampaignError
+    ap = argparse.ArgumentParser(prog=COMMAND, description=__doc__.splitlines()[0])
+    ap.add_argument("stores", nargs="*", help="store directories (with dataset.nc) or dataset files")
+    ap.add_argument("--claims", required=True, help="the claims file (campaigns/reproduction/claims.yaml)")
+    ap.add_argument("--doc", default=None, help="write the markdown page here (default: print it)")
+    ap.add_argument("--local", default="campaigns/reproduction/local",
+                    help="directory of the reduced local campaigns (default: %(default)s)")
+    ap.add_argument("--n-boot", type=int, default=1000, help="bootstrap resamples (default 1000)")
+    a = ap.parse_args(argv)
+    try:
+        claims = load_claims(a.claims)
+    except CampaignError as exc:
+        print(f"error: {exc.one_line()}", file=sys.stderr)
+        return 2
+    datasets, missing = load_stores(a.stores)
+    rows = evaluate(claims, datasets, n_boot=a.n_boot)
+    fig_dir = Path(a.doc).with_suffix("") if a.doc else None
+    ref = next((c.campaigns for c in claims.claims if c.id == "reference"), [])
+    wid = [n for c in claims.claims if c.id.startswith("width") for n in c.campaigns]
+    st = list(dict.fromkeys(ref + [n for c in claims.claims if c.statistic == "phi5" for n in c.campaigns]))
+    figures = []
+    specs = [("P(φ̄) at the reference case", "p-phi-reference.png",
+              lambda p: figure_p_phi(datasets, ref, p), "no reference-case dataset yet"),
+             ("P against w/d at φ̄ 0.36", "p-width.png",
+              lambda p: figure_p_width(datasets, list(dict.fromkeys(wid)), 0.36, p),
+              "no width dataset yet"),
+             ("φ̄5 against St", "phi5-st.png",
+              lambda p: figure_phi5_st(datasets, st, p, a.n_boot),
+              "no campaign of the reference case or the high-St branch has yet a finite φ̄5 and one St")]
+    for title, fname, draw, why in specs:
+        if fig_dir is not None and draw(fig_dir / fname):
+            figures.append((title, f"{fig_dir.name}/{fname}", ""))
+        else:
+            figures.append((title, "", why if fig_dir is not None else "no --doc given"))
+    text = render(claims, rows, datasets, [str(s) for s in a.stores], missing, figures,
+                  local_section(claims, Path(a.local) if a.local else None), a.claims)
+    write_page(text, a.doc)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

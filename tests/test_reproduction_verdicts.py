@@ -1,0 +1,219 @@
+"""The reproduction machinery (analysis.verdicts, analysis.reproduction) on small synthetic
+datasets: each verdict kind, a claim with missing data, the reduced-scene direction rule, and the
+generated page with its figures."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analysis import reproduction, verdicts as V
+from clogcampaign.claims import parse_claims
+from tests.analysis_data import make_dataset
+
+HEAD = "claims:\n"
+CLAIM = """\
+  - id: {id}
+    title: "{id}"
+    paper: {{source: "figure 1", value: "v"}}
+    campaigns: [{campaigns}]
+    statistic: {stat}
+    rules:
+{rules}
+"""
+
+
+def claims(*items):
+    text = HEAD + "".join(CLAIM.format(id=i, campaigns=c, stat=s,
+                                       rules="".join(f"      - {r}\n" for r in rules))
+                          for i, c, s, rules in items)
+    return parse_claims(text, source="test.yaml")
+
+
+def counts_ds(name, per_point, trials, *, w=(1.8,), phi=(0.07,), differs="none (the paper's scene)",
+              fidelity="paper"):
+    """A dataset whose (w/d, φ̄) cell holds exactly the given (clogged, done) counts; the other
+    trials pending."""
+    ds, _ = make_dataset(phis=np.array(phi, float), trials=trials, axes={"w_d": list(w)}, seed=1)
+    clog = np.zeros(ds["clogged"].shape, bool)
+    status = np.full(ds["status"].shape, "pending", dtype=object)
+    for (wi, pi), (c, d) in per_point.items():
+        status[wi, pi, :d] = "done"
+        clog[wi, pi, :c] = True
+    ds["clogged"].values[...] = clog
+    ds["status"] = (ds["status"].dims, status.astype(str))
+    ds.attrs.update(campaign_name=name, reduced_scene_differs=differs, fidelity=fidelity,
+                    reduced_scene="no" if differs.startswith("none") else "yes")
+    return ds
+
+
+AT_LEAST = "{at_least: 6, of: 10, at: {w_d: 1.8, phi: 0.07}}"
+
+
+@pytest.mark.parametrize("c, d, verdict", [
+    (6, 10, V.REPRODUCED), (5, 10, V.NOT_REPRODUCED), (3, 4, V.NOT_ENOUGH),
+    (6, 7, V.REPRODUCED),          # decided before the last trials: 6 clogs already
+    (0, 5, V.NOT_REPRODUCED),      # 0 of 5 done: even 5 more clogs give 5 < 6
+])
+def test_at_least_gives_each_verdict(c, d, verdict):
+    cl = claims(("ref", "a", "P", [AT_LEAST]))
+    rows = V.evaluate(cl, {"a": counts_ds("a", {(0, 0): (c, d)}, 10)})
+    assert [r.verdict for r in rows] == [verdict]
+    assert rows[0].n == d and f"{c}/{d}" in rows[0].ours and "[" in rows[0].ours
+
+
+def test_claim_without_data_says_so_and_other_claims_still_judged():
+    cl = claims(("ref", "a", "P", [AT_LEAST]), ("adh", "b, c", "P", [AT_LEAST]))
+    rows = V.evaluate(cl, {"a": counts_ds("a", {(0, 0): (7, 10)}, 10)})
+    assert [(r.claim, r.verdict) for r in rows] == [("ref", V.REPRODUCED), ("adh", V.NO_DATA)]
+    assert "no dataset of b, c" in rows[1].ours
+
+
+def test_a_point_missing_from_the_campaign_is_not_enough_trials():
+    cl = claims(("ref", "a", "P", ["{at_least: 6, of: 10, at: {w_d: 1.8, phi: 0.2}}"]))
+    rows = V.evaluate(cl, {"a": counts_ds("a", {(0, 0): (7, 10)}, 10)})
+    assert rows[0].verdict == V.NOT_ENOUGH and "not in this campaign" in rows[0].ours
+
+
+@pytest.mark.parametrize("c, d, verdict", [(0, 20, V.REPRODUCED), (1, 20, V.NOT_REPRODUCED),
+                                           (0, 12, V.NOT_ENOUGH), (1, 3, V.NOT_REPRODUCED)])
+def test_none_of(c, d, verdict):
+    cl = claims(("nc", "a", "P", ["{none_of: 20, at: {w_d: 2.2, phi: 0.36}}"]))
+    ds = counts_ds("a", {(0, 0): (c, d)}, 20, w=(2.2,), phi=(0.36,))
+    assert V.evaluate(cl, {"a": ds})[0].verdict == verdict
+
+
+@pytest.mark.parametrize("rule, c, verdict", [
+    ("{P_at_least: 0.95, of: 20, at: {phi: 0.01}}", 18, V.REPRODUCED),   # Wilson upper 0.97
+    ("{P_at_least: 0.95, of: 20, at: {phi: 0.01}}", 17, V.NOT_REPRODUCED),  # Wilson upper 0.948
+    ("{P_below: 0.95, of: 20, at: {phi: 0.01}}", 18, V.REPRODUCED),
+    ("{P_below: 0.95, of: 20, at: {phi: 0.01}}", 19, V.NOT_REPRODUCED),
+])
+def test_probability_rules(rule, c, verdict):
+    cl = claims(("p", "a", "P", [rule]))
+    ds = counts_ds("a", {(0, 0): (c, 20)}, 20, phi=(0.01,))
+    assert V.evaluate(cl, {"a": ds})[0].verdict == verdict
+
+
+NO_CLOG = "{none_of: 20, at: {w_d: 2.2, phi: 0.36}}"
+CLOG = "{at_least: 1, of: 20, at: {w_d: 2.2, phi: 0.36}}"
+SMALL = "h_d=8.0 (paper 15.0); l_d=12.0 (paper 20.0)"
+SHORT = "stop_D=50.0 (paper 200.0)"
+
+
+@pytest.mark.parametrize("rule, differs, c, verdict", [
+    (NO_CLOG, SMALL, 0, V.REPRODUCED),        # a smaller cell raises P: "no clog" stands
+    (NO_CLOG, SMALL, 2, V.NOT_DECIDED),       # ... but its clogs could be the reduction's
+    (NO_CLOG, SHORT, 0, V.NOT_DECIDED),       # a shorter D̄ lowers P: "no clog" could be faked
+    (NO_CLOG, SHORT, 2, V.NOT_REPRODUCED),    # ... clogs despite it refute
+    (CLOG, SHORT, 2, V.REPRODUCED),           # clogs despite a shorter D̄ stand
+    (CLOG, SHORT, 0, V.NOT_DECIDED),
+    (CLOG, SMALL, 2, V.NOT_DECIDED),
+    (CLOG, SMALL, 0, V.NOT_REPRODUCED),
+    (CLOG, SMALL + "; " + SHORT, 2, V.NOT_DECIDED),          # both directions: nothing decided
+    (NO_CLOG, "dlvo.psi=-0.01 (paper -0.03)", 0, V.NOT_DECIDED),   # unknown direction
+])
+def test_reduced_scene_decides_only_in_the_direction_it_cannot_fake(rule, differs, c, verdict):
+    cl = claims(("w", "a", "P", [rule]))
+    ds = counts_ds("a", {(0, 0): (c, 20)}, 20, w=(2.2,), phi=(0.36,), differs=differs)
+    row = V.evaluate(cl, {"a": ds})[0]
+    assert row.verdict == verdict and row.reduced and row.scene == differs
+
+
+def _widths(clogs):
+    w = (2.2, 2.4, 2.6, 2.7)
+    return counts_ds("w", {(i, 0): (c, 20) for i, c in enumerate(clogs)}, 20, w=w, phi=(0.36,))
+
+
+@pytest.mark.parametrize("clogs, verdict", [((0, 3, 2, 0), V.REPRODUCED),
+                                            ((0, 3, 2, 1), V.NOT_REPRODUCED),
+                                            ((0, 3, 0, 0), V.NOT_REPRODUCED)])
+def test_w_star(clogs, verdict):
+    cl = claims(("ws", "w", "P", ["{w_star: 2.6, of: 20, at: {phi: 0.36}}"]))
+    row = V.evaluate(cl, {"w": _widths(clogs)})[0]
+    assert row.verdict == verdict and "widest clogging w/d" in row.ours
+
+
+def _sweep(name, phi50, trials=10):
+    phis = np.round(np.arange(0.02, 0.37, 0.04), 2)
+    ds, _ = make_dataset(phis=phis, trials=trials, phi50=phi50, width=0.03, axes={"w_d": [1.8]},
+                         seed=int(phi50 * 1000))
+    ds.attrs.update(campaign_name=name, reduced_scene_differs="none (the paper's scene)",
+                    fidelity="paper")
+    ds["derived_St"] = (("w_d", "phi"), np.full((1, phis.size), 0.105))
+    return ds
+
+
+TREND = [("ref", "r", "P", ["{at_least: 1, of: 10, at: {w_d: 1.8, phi: 0.1}}"]),
+         ("hi", "h", "phi5", ["{phi5_above: {claim: ref, beyond_ci: true}, of: 10, at: {w_d: 1.8}}"])]
+
+
+def test_phi5_above_reproduced_when_beyond_both_cis_and_not_when_equal():
+    cl = claims(*TREND)
+    far = V.evaluate(cl, {"r": _sweep("r", 0.12), "h": _sweep("h", 0.30)}, n_boot=200)
+    assert far[1].verdict == V.REPRODUCED and "φ̄5" in far[1].ours
+    same = V.evaluate(cl, {"r": _sweep("r", 0.20), "h": _sweep("h", 0.201)}, n_boot=200)
+    assert same[1].verdict == V.NOT_REPRODUCED
+    alone = V.evaluate(cl, {"h": _sweep("h", 0.30)}, n_boot=200)
+    assert [r.verdict for r in alone] == [V.NO_DATA, V.NOT_ENOUGH]
+
+
+def test_trend_in_a_reduced_scene_is_provisional():
+    cl = claims(*TREND)
+    h = _sweep("h", 0.30)
+    h.attrs["reduced_scene_differs"] = SHORT
+    row = V.evaluate(cl, {"r": _sweep("r", 0.12), "h": h}, n_boot=200)[1]
+    assert row.verdict == V.REPRODUCED + " (provisional: reduced scene)"
+
+
+def test_page_from_stores(tmp_path):
+    cfile = tmp_path / "claims.yaml"
+    cfile.write_text(HEAD + "".join(CLAIM.format(id=i, campaigns=c, stat=s,
+                                                 rules="".join(f"      - {r}\n" for r in rules))
+                                    for i, c, s, rules in [
+        ("reference", "r, r-local", "P", ["{at_least: 1, of: 10, at: {w_d: 1.8, phi: 0.1}}"]),
+        ("width-clog", "w", "P", ["{at_least: 1, of: 20, at: {w_d: 2.4, phi: 0.36}}"]),
+        ("high-st", "h", "phi5", ["{phi5_above: {claim: reference}, of: 10, at: {w_d: 1.8}}"]),
+        ("adhesion", "a", "P", ["{at_least: 18, of: 20, at: {w_d: 1.8, phi: 0.01}}"])]))
+    stores = []
+    local = _sweep("r-local", 0.12)
+    local.attrs.update(reduced_scene_differs=SHORT, fidelity="screening")
+    for ds in (_sweep("r", 0.12), local, _widths((0, 3, 2, 0))):
+        d = tmp_path / ds.attrs["campaign_name"]
+        d.mkdir()
+        ds.to_netcdf(d / "dataset.nc")
+        stores.append(str(d))
+    stores.append(str(tmp_path / "never-collected"))
+    (tmp_path / "local").mkdir()
+    (tmp_path / "local" / "r.yaml").write_text(
+        "name: r-local\nseed: 1\ntrials: 2\nscene: {fidelity: screening, stop_D: 50}\n"
+        "grid: {w_d: 1.8, G: 8.0e6, phi: 0.07}\n")
+    doc = tmp_path / "docs" / "reproduction.md"
+    doc.parent.mkdir()
+    assert reproduction.main(stores + ["--claims", str(cfile), "--doc", str(doc),
+                                       "--local", str(tmp_path / "local"), "--n-boot", "200"]) == 0
+    page = doc.read_text()
+    assert "python -m analysis.reproduction" in page and "Do not edit by hand" in page
+    rows = [l for l in page.splitlines() if l.startswith("| **")]
+    assert len(rows) == 5      # reference × 2 campaigns, width, high-st (no data), adhesion (no data)
+    assert sum("no data" in r for r in rows) == 2
+    assert any("r-local" in r and "**reduced**: stop_D=50.0" in r and "screening" in r for r in rows)
+    assert "never-collected" in page
+    assert (doc.parent / "reproduction" / "p-phi-reference.png").is_file()
+    assert (doc.parent / "reproduction" / "p-width.png").is_file()
+    assert (doc.parent / "reproduction" / "phi5-st.png").is_file()   # the reference sweep's φ̄5
+    assert "What the reduced local run can decide" in page
+    local_rows = [l for l in page.splitlines() if l.startswith("| reference | r-local")]
+    assert local_rows and "at_least at w_d 1.8, phi 0.1: a pass" in local_rows[0].split("|")[7]
+    assert "a failure" in local_rows[0].split("|")[8]
+
+
+def test_trend_against_a_reduced_reference_is_provisional_and_full_reference_preferred():
+    cl = claims(("ref", "r, r-local", "P", ["{at_least: 1, of: 10, at: {w_d: 1.8, phi: 0.1}}"]),
+                TREND[1])
+    red = _sweep("r-local", 0.12)
+    red.attrs["reduced_scene_differs"] = SHORT
+    only_reduced = V.evaluate(cl, {"r-local": red, "h": _sweep("h", 0.30)}, n_boot=200)
+    assert only_reduced[-1].verdict == V.REPRODUCED + " (provisional: reduced scene)"
+    both = V.evaluate(cl, {"r-local": red, "r": _sweep("r", 0.12), "h": _sweep("h", 0.30)},
+                      n_boot=200)
+    assert both[-1].verdict == V.REPRODUCED
