@@ -282,7 +282,7 @@ def render(claims, rows, datasets, sources, missing, figures, local_lines, claim
 def _rule_text(r) -> str:
     at = ", ".join(f"{'φ̄' if k == 'phi' else k} {v:g}" for k, v in r.at.items())
     k = r.kind()
-    text = {"at_least": lambda: f"≥ {r.at_least} of {r.of} clog",
+    text = {"at_least": lambda: f"≥ {r.at_least} of {r.of} clog (with more trials done: the same fraction)",
             "none_of": lambda: f"0 of {r.none_of} clog",
             "P_below": lambda: f"N_clog/N_done < {r.P_below:g} (with ≥ {r.of} trials)",
             "P_at_least": lambda: f"Wilson 95 % upper end ≥ {r.P_at_least:g} (with ≥ {r.of} trials)",

@@ -5,7 +5,8 @@ a Wilson interval at one grid point, or ``phi5``/``phi95`` with the bootstrap CI
 from in the paper, and one or more pass rules, all of which must hold. A rule is a mapping whose
 first key names its kind:
 
-``{at_least: K, of: N, at: {...}}``   ≥ K of N trials clog at the point ``at``
+``{at_least: K, of: N, at: {...}}``   ≥ K of N trials clog at the point ``at`` (with more than
+                                      N done: the same fraction)
 ``{none_of: N, at: {...}}``           0 of N trials clog there
 ``{P_below: X, of: N, at: {...}}``    the estimate N_clog/N_done is below X (with ≥ N trials)
 ``{P_at_least: X, of: N, at: {...}}`` the Wilson 95 % interval reaches X (P ≥ X not excluded)

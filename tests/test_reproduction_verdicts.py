@@ -217,3 +217,22 @@ def test_trend_against_a_reduced_reference_is_provisional_and_full_reference_pre
     both = V.evaluate(cl, {"r-local": red, "r": _sweep("r", 0.12), "h": _sweep("h", 0.30)},
                       n_boot=200)
     assert both[-1].verdict == V.REPRODUCED
+
+
+def test_page_reads_a_store_collected_by_clog(tmp_path):
+    """A real store (synthetic-logistic campaign run and collected by the CLI) is judged by name."""
+    from tests.campaign_helpers import run_clog
+    f = tmp_path / "c.yaml"
+    f.write_text("name: ref-store\nseed: 5\ntrials: 6\nmodel: synthetic-logistic\n"
+                 "synthetic: {phi50: 0.05, width: 0.01}\ngrid:\n  w_d: 1.8\n  phi: [0.07, 0.14]\n")
+    run_clog("run", str(f), "--store", str(tmp_path / "ref-store"), "--no-progress", cwd=tmp_path,
+             check=True)
+    cfile = tmp_path / "claims.yaml"
+    cfile.write_text(HEAD + CLAIM.format(id="reference", campaigns="ref-store", stat="P",
+                                         rules="      - {at_least: 6, of: 6, at: {w_d: 1.8, phi: 0.14}}\n"))
+    doc = tmp_path / "page.md"
+    assert reproduction.main([str(tmp_path / "ref-store"), "--claims", str(cfile), "--doc", str(doc),
+                              "--local", str(tmp_path / "none")]) == 0
+    row = next(l for l in doc.read_text().splitlines() if l.startswith("| **reference"))
+    assert "| ref-store |" in row and "/6, P" in row and "paper scene" in row
+    assert row.rstrip(" |").endswith((V.REPRODUCED, V.NOT_REPRODUCED))
