@@ -45,7 +45,7 @@ claims:
       - {phi5_above: {claim: reference, beyond_ci: true}, of: 10, at: {w_d: 1.8}}
   - id: adhesion
     title: "Strong wall adhesion clogs at φ̄ 0.01 (A132 18.7e-21 J, A131 10e-21 J, G 2 MPa/m)"
-    paper: {source: "figure 18(a)", value: "P ≥ 0.95 at φ̄ 0.01 (Ad_w ≈ 37, St ≈ 0.026)"}
+    paper: {source: "figure 18(a)", value: "P ≥ 0.95 at φ̄ 0.01 (Ad_w ≈ 37, St ≈ 0.026). Here these Hamaker constants and G give Ad_w 67, Ad_p 17 (clog plan): a stronger wall adhesion than the paper's point, which can only raise P"}
     campaigns: [reproduction-adhesion, reproduction-adhesion-local]
     statistic: P
     rules:
