@@ -254,13 +254,13 @@ def render(claims, rows, datasets, sources, missing, figures, local_lines, claim
     if missing:
         L += ["Stores given without a dataset (not collected or not run): "
               + ", ".join(f"`{m}`" for m in missing) + ".", ""]
-    L += ["| claim | paper (source) | campaign | ours (interval) | n | tier | scene | verdict |",
-          "|---|---|---|---|---|---|---|---|"]
+    L += ["| claim | paper (source) | campaign | ours (interval) | n | tier | scene | verdict | rules |",
+          "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         scene = f"**reduced**: {r.scene}" if r.reduced else r.scene
         verdict = r.verdict if r.verdict != NO_DATA else "no data (not run yet)"
         L.append(f"| **{r.claim}**: {r.title} | {r.paper_value} ({r.source}) | {r.campaign} | "
-                 f"{r.ours} | {r.n} | {r.tier} | {scene} | {verdict} |")
+                 f"{r.ours} | {r.n} | {r.tier} | {scene} | {verdict} | {'; '.join(r.rules) or '–'} |")
     L.append("")
     L += ["## Rules", ""]
     for cl in claims.claims:

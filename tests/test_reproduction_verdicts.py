@@ -235,4 +235,5 @@ def test_page_reads_a_store_collected_by_clog(tmp_path):
                               "--local", str(tmp_path / "none")]) == 0
     row = next(l for l in doc.read_text().splitlines() if l.startswith("| **reference"))
     assert "| ref-store |" in row and "/6, P" in row and "paper scene" in row
-    assert row.rstrip(" |").endswith((V.REPRODUCED, V.NOT_REPRODUCED))
+    cells = [c.strip() for c in row.split("|")]
+    assert cells[8] in (V.REPRODUCED, V.NOT_REPRODUCED) and cells[9].startswith("at_least: ")
