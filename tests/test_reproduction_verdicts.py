@@ -202,6 +202,8 @@ def test_page_from_stores(tmp_path):
     assert (doc.parent / "reproduction" / "p-width.png").is_file()
     assert (doc.parent / "reproduction" / "phi5-st.png").is_file()   # the reference sweep's φ̄5
     assert "What the reduced local run can decide" in page
+    sweep = [l for l in page.splitlines() if l.startswith("| r (paper) | w_d 1.8")]
+    assert len(sweep) == 1 and "[" in sweep[0]     # the reference sweep's φ̄5/φ̄95 with CIs
     local_rows = [l for l in page.splitlines() if l.startswith("| reference | r-local")]
     assert local_rows and "at_least at w_d 1.8, phi 0.1: a pass" in local_rows[0].split("|")[7]
     assert "a failure" in local_rows[0].split("|")[8]
