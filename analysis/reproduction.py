@@ -226,8 +226,10 @@ def local_section(claims, local_dir: Path | None) -> list[str]:
     for cl in claims.claims:
         local = [c for c in cl.campaigns if c in specs]
         if not local:
-            L.append(f"| {cl.id} | – | – | – | – | – | nothing | the claim (no local campaign: it needs "
-                     "the paper scene; see its campaign) |")
+            trend = any(r.direction == "trend" for r in claims.rules[cl.id])
+            why = ("a trend claim keeps the full scene (a reduced run would only be provisional)"
+                   if trend else "no local campaign reads it")
+            L.append(f"| {cl.id} | – | – | – | – | – | nothing | the claim: {why} |")
             continue
         for name in local:
             f, spec = specs[name]
