@@ -4,7 +4,8 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
-.PHONY: install test verify run bench clean test-slurm test-browser reference-case-page reproduction-page
+.PHONY: install test verify run bench clean test-slurm test-browser reference-case-page adaptive-page \
+  reproduction-page
 
 install: $(STAMP)
 
@@ -64,6 +65,11 @@ reproduction-page: install
 	  $(BIN)/clog collect $$s || exit 1; done
 	$(BIN)/python -m analysis.reproduction $(REPRO_STORES) --claims campaigns/reproduction/claims.yaml \
 	  --local campaigns/reproduction/local --doc docs/reproduction.md
+
+# docs/adaptive-sampling.md and its figure: adaptive φ̄ sampling against the paper's grid on the
+# synthetic-logistic model (200 simulated campaigns per shape, in-process; minutes on one core).
+adaptive-page: install
+	$(BIN)/python -m analysis.adaptive_study --doc docs/adaptive-sampling.md
 
 bench: install
 	$(BIN)/clog bench lbm

@@ -45,7 +45,7 @@ def plan(file, power, phi50, width, n_rep, json_path):
         click.echo(f"{k}: {v}")
     import pandas as pd
     df = pd.DataFrame(rows)
-    shown = [c for c in df.columns if c in spec.grid or c in PLAN_COLUMNS]
+    shown = [c for c in df.columns if c in spec.grid or c == "phi" or c in PLAN_COLUMNS]
     with pd.option_context("display.max_rows", 500, "display.width", 250,
                            "display.float_format", "{:.4g}".format):
         click.echo(df[shown].rename(columns=column_header).to_string(index=False))
@@ -83,6 +83,10 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
     spec, text = load_campaign_file(file)
     if executor != "dask" and (scheduler or slurm):
         raise CampaignError("--executor", "--scheduler/--slurm need --executor dask")
+    from ..spec import is_adaptive
+    if retry_failed and is_adaptive(spec):
+        raise CampaignError("--retry-failed", "not available with sampling: adaptive (later rounds "
+                            "were chosen from the outcomes without the failed trials)")
     if scheduler and slurm:
         raise CampaignError("--slurm", "give either --scheduler or --slurm, not both")
     slurm_opts = None
