@@ -211,25 +211,30 @@ def local_section(claims, local_dir: Path | None) -> list[str]:
           "direction its reduction cannot fake: a smaller h/d or shorter cell raises P (it can "
           "confirm \"no clogging\", refute \"clogging\"); a shorter D̄ lowers P (it can confirm "
           "\"clogging\", refute \"no clogging\"); a trend rule in a reduced scene is provisional. "
-          "A cheaper tier decides only within its measured error budget (table below).", "",
-          "| claim | local campaign | tier | reduction | trials | projected cost (`clog plan`), h "
-          "| can decide | cannot decide |",
-          "|---|---|---|---|---|---|---|---|"]
+          "A cheaper tier decides only within its measured error budget (table below), and its "
+          "lattice snaps walls and ridges to whole nodes, so the realised w/d and ridge height a/d "
+          "differ from the nominal ones (column 4) in a direction that can raise or lower P.", "",
+          "| claim | local campaign | tier | realised w/d (lattice) | reduction | trials "
+          "| projected cost (`clog plan`), h | can decide | cannot decide |",
+          "|---|---|---|---|---|---|---|---|---|"]
     from clogcampaign.collect import fidelity_attrs
     from clogcampaign.plan import plan_table
     cost = {}
     for name, (f, spec) in specs.items():
         info, prow = plan_table(spec)
         secs = [r.get("est_trial_s") for r in prow]
+        geo = "; ".join(dict.fromkeys(
+            f"{r['w_d']:g} → {r['w_d_effective']:.3f}, a/d {r['a_d_effective']:.3f}"
+            for r in prow if "w_d" in r and "w_d_effective" in r))
         cost[name] = (info["trials"], sum(secs) * spec.trials / 3600
-                      if all(s is not None for s in secs) else math.nan)
+                      if all(s is not None for s in secs) else math.nan, geo or "–")
     for cl in claims.claims:
         local = [c for c in cl.campaigns if c in specs]
         if not local:
             trend = any(r.direction == "trend" for r in claims.rules[cl.id])
             why = ("a trend claim keeps the full scene (a reduced run would only be provisional)"
                    if trend else "no local campaign reads it")
-            L.append(f"| {cl.id} | – | – | – | – | – | nothing | the claim: {why} |")
+            L.append(f"| {cl.id} | – | – | – | – | – | – | nothing | the claim: {why} |")
             continue
         for name in local:
             f, spec = specs[name]
@@ -255,11 +260,11 @@ def local_section(claims, local_dir: Path | None) -> list[str]:
                         cannot.append(f"{what}: a pass")
                     if not ok_fail:
                         cannot.append(f"{what}: a failure")
-            L.append(f"| {cl.id} | {name} (`{f.name}`) | {spec.scene.fidelity} | "
+            L.append(f"| {cl.id} | {name} (`{f.name}`) | {spec.scene.fidelity} | {cost[name][2]} | "
                      f"{'; '.join(diffs) or 'none'} | {cost[name][0]} | {cost[name][1]:.2f} | "
                      f"{'; '.join(can) or '–'} | "
                      f"{'; '.join(cannot) or '–'} |")
-    total = sum(h for _, h in cost.values())
+    total = sum(c[1] for c in cost.values())
     L += ["", f"Projected cost of the local run in all: {total:.2f} core-hours (`clog plan`'s cost "
           "model: the tier's measured seconds per step × steps to D̄ stop × fluid nodes; an upper "
           "bound, as a clogged trial stops early).", ""]

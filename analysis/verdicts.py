@@ -150,6 +150,23 @@ def counts(sub: xr.Dataset) -> tuple[int, int]:
     return int(clog.sum()), int(done.sum())
 
 
+def realised(sub: xr.Dataset) -> str:
+    """" (realised w/d 2.667, a/d 0.167)" where the tier's lattice resolves the selected point's
+    test cell differently from its nominal w/d or the paper's a/d 0.1 (walls and ridges snap to
+    nodes); "" otherwise or when the dataset carries no realised geometry."""
+    w, a = sub.get("derived_w_d_effective"), sub.get("derived_a_d_effective")
+    if w is None or a is None:
+        return ""
+    w = np.unique(np.asarray(w, dtype=float).ravel())
+    a = np.unique(np.asarray(a, dtype=float).ravel())
+    nominal = np.unique(np.asarray(sub["w_d"], dtype=float).ravel()) if "w_d" in sub.coords else w
+    if w.size != 1 or a.size != 1 or nominal.size != 1:
+        return ""
+    if abs(w[0] - nominal[0]) < 1e-3 and abs(a[0] - 0.1) < 1e-3:
+        return ""
+    return f" (realised w/d {w[0]:.3f}, a/d {a[0]:.3f})"
+
+
 def _where(at: dict) -> str:
     return ", ".join(f"{'φ̄' if k == 'phi' else k.replace('_', '/')} {v:g}" for k, v in at.items())
 
@@ -166,7 +183,7 @@ def eval_count_rule(rule, ds: xr.Dataset) -> Outcome:
     if sub is None:
         return Outcome("no_point", f"{_where(rule.at)}: not in this campaign")
     c, d = counts(sub)
-    ours = _p_text(rule.at, c, d)
+    ours = _p_text(rule.at, c, d) + realised(sub)
     kind = rule.kind()
     if kind == "at_least":
         k, n = rule.at_least, rule.of

@@ -205,8 +205,9 @@ def test_page_from_stores(tmp_path):
     sweep = [l for l in page.splitlines() if l.startswith("| r (paper) | w_d 1.8")]
     assert len(sweep) == 1 and "[" in sweep[0]     # the reference sweep's φ̄5/φ̄95 with CIs
     local_rows = [l for l in page.splitlines() if l.startswith("| reference | r-local")]
-    assert local_rows and "at_least at w_d 1.8, phi 0.1: a pass" in local_rows[0].split("|")[7]
-    assert "a failure" in local_rows[0].split("|")[8]
+    assert local_rows and "at_least at w_d 1.8, phi 0.1: a pass" in local_rows[0].split("|")[8]
+    assert "a failure" in local_rows[0].split("|")[9]
+    assert "1.8 → 1.833, a/d 0.167" in local_rows[0].split("|")[4]
 
 
 def test_trend_against_a_reduced_reference_is_provisional_and_full_reference_preferred():
@@ -239,3 +240,14 @@ def test_page_reads_a_store_collected_by_clog(tmp_path):
     assert "| ref-store |" in row and "/6, P" in row and "paper scene" in row
     cells = [c.strip() for c in row.split("|")]
     assert cells[8] in (V.REPRODUCED, V.NOT_REPRODUCED) and cells[9].startswith("at_least: ")
+
+
+def test_a_tier_that_snaps_the_geometry_shows_the_realised_width():
+    cl = claims(("w", "a", "P", [CLOG.replace("2.2", "2.6")]))
+    ds = counts_ds("a", {(0, 0): (2, 20)}, 20, w=(2.6,), phi=(0.36,), fidelity="screening")
+    ds["derived_w_d_effective"] = (("w_d", "phi"), [[2.6667]])
+    ds["derived_a_d_effective"] = (("w_d", "phi"), [[0.1667]])
+    assert "(realised w/d 2.667, a/d 0.167)" in V.evaluate(cl, {"a": ds})[0].ours
+    ds["derived_w_d_effective"] = (("w_d", "phi"), [[2.6]])
+    ds["derived_a_d_effective"] = (("w_d", "phi"), [[0.1]])
+    assert "realised" not in V.evaluate(cl, {"a": ds})[0].ours
