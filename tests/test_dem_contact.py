@@ -102,3 +102,15 @@ def test_bad_particles_and_hamaker():
     with pytest.raises(ParameterError) as e:
         DEMParams(hamaker_wall=-1e-21)
     assert e.value.field == "hamaker_wall"
+
+
+def test_more_contacts_than_history_slots_is_an_error_not_a_lost_spring():
+    """The history kernels run without Numba's runtime; their error still reaches the caller."""
+    from solver.dem import MAX_CONTACTS
+    r = 2.5e-6
+    rng = np.random.default_rng(0)
+    centre = np.array([[2e-5, 2e-5, 2e-5]])
+    pos = np.vstack([centre, centre + rng.uniform(-0.8, 0.8, (MAX_CONTACTS + 6, 3)) * r])
+    dem = DEM(make_state(pos, r, Material().density), DEMParams(), Geometry(1e-4, 1e-4, 1e-3))
+    with pytest.raises(ValueError, match="history slots"):
+        dem.step(None, 1e-9, 1)

@@ -18,12 +18,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from .kernel_args import kernel
 
 SQRT56 = math.sqrt(5.0 / 6.0)
 
 
-@njit(cache=True)
+@kernel
 def hertz_history(delta, n, vrel, xi, r_eff, m_eff, y_eff, g_eff, beta, mu, dt, out_f, out_ft):
     """Contact force on the particle for overlap ``delta`` > 0 (m).
 

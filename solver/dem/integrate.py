@@ -17,6 +17,7 @@ from numba import njit
 from solver.dlvo import DLVOConstants
 from solver.errors import ParameterError
 from .forces import compute_forces
+from .kernel_args import Cell, ContactLaw, DLVOLaw, particles_of
 from .materials import Material
 from .state import EMPTY, ParticleState
 from .walls import check_boxes
@@ -39,6 +40,10 @@ class Geometry:
                 raise ParameterError(k, f"must be > 0 m, got {v!r}")
         self.boxes = check_boxes(self.boxes)
 
+    def cell(self) -> Cell:
+        """The kernels' view of the cell: cell lists over z = 0..l, the outlet at l."""
+        return Cell(self.boxes, float(self.x_hi), float(self.h), 0.0, float(self.l))
+
 
 @dataclass
 class DEMParams:
@@ -56,16 +61,30 @@ class DEMParams:
             if not (np.isfinite(v) and v >= 0):
                 raise ParameterError(k, f"Hamaker constant must be >= 0 J, got {v!r}")
 
-    def scalars(self):
+    def contact_law(self) -> ContactLaw:
+        """The Hertz/Coulomb parameters of the kernels (Y*, G*, β, μ)."""
         m = self.material
-        return (m.y_eff, m.g_eff, m.beta, m.friction, self.hamaker_wall, self.hamaker_pair,
-                *self.dlvo.as_tuple())
+        return ContactLaw(float(m.y_eff), float(m.g_eff), float(m.beta), float(m.friction))
+
+    def dlvo_law(self) -> DLVOLaw:
+        """The Hamaker constants and DLVO constants of the kernels."""
+        return DLVOLaw(*(float(v) for v in (self.hamaker_wall, self.hamaker_pair, *self.dlvo.as_tuple())))
 
 
 @njit(cache=True)
-def _advance(pos, vel, omega, radius, mass, inertia, alive, fixed, exit_time, hist_partner,
-             hist_xi, force, torque, f_ext, t_ext, boxes, x_hi, h, l, t0, dt, n_sub,
-             y_eff, g_eff, beta, mu, a_wall, a_pair, kappa, permittivity, psi, sigma, cutoff, ramp):
+def _advance(b, f_ext, t_ext, cell, t0, dt, n_sub, law, el):
+    """n_sub velocity-Verlet sub-steps of dt from time t0; particles past z = cell.z_hi leave."""
+    pos = b.position
+    vel = b.velocity
+    omega = b.omega
+    mass = b.mass
+    inertia = b.inertia
+    alive = b.alive
+    fixed = b.fixed
+    force = b.force
+    torque = b.torque
+    h = cell.h
+    l = cell.z_hi
     n = pos.shape[0]
     t = t0
     ncontact = 0
@@ -85,15 +104,13 @@ def _advance(pos, vel, omega, radius, mass, inertia, alive, fixed, exit_time, hi
             pos[i, 1] -= h * np.floor(pos[i, 1] / h)
             if pos[i, 2] >= l:
                 alive[i] = 0
-                exit_time[i] = t
+                b.exit_time[i] = t
                 for k in range(3):
                     force[i, k] = 0.0
                     torque[i, k] = 0.0
-                for k in range(hist_partner.shape[1]):
-                    hist_partner[i, k] = EMPTY
-        ncontact = compute_forces(pos, vel, omega, radius, mass, alive, hist_partner, hist_xi,
-                                  force, torque, boxes, x_hi, h, 0.0, l, dt, y_eff, g_eff, beta,
-                                  mu, a_wall, a_pair, kappa, permittivity, psi, sigma, cutoff, ramp)
+                for k in range(b.hist_partner.shape[1]):
+                    b.hist_partner[i, k] = EMPTY
+        ncontact = compute_forces(b, cell, law, el, dt)
         for i in range(n):
             if not alive[i] or fixed[i]:
                 continue
@@ -123,10 +140,8 @@ class DEM:
     def _ensure_forces(self):
         s, g = self.state, self.geometry
         if not s.forces_valid:
-            self.n_contacts = compute_forces(
-                s.position, s.velocity, s.omega, s.radius, s.mass, s.alive, s.hist_partner,
-                s.hist_xi, s.force, s.torque, g.boxes, g.x_hi, g.h, 0.0, g.l, 0.0,
-                *self.params.scalars())
+            self.n_contacts = compute_forces(particles_of(s), g.cell(), self.params.contact_law(),
+                                             self.params.dlvo_law(), 0.0)
             s.forces_valid = True
 
     def step(self, f_ext=None, dt_lbm: float = 1e-8, n_sub: int = 1, t_ext=None) -> np.ndarray:
@@ -142,10 +157,8 @@ class DEM:
         te = np.zeros((n, 3)) if t_ext is None else np.ascontiguousarray(t_ext, dtype=np.float64)
         self._ensure_forces()
         was = s.alive.copy()
-        self.n_contacts = _advance(
-            s.position, s.velocity, s.omega, s.radius, s.mass, s.inertia, s.alive, s.fixed,
-            s.exit_time, s.hist_partner, s.hist_xi, s.force, s.torque, fe, te, g.boxes, g.x_hi,
-            g.h, g.l, self.t, dt_lbm / int(n_sub), int(n_sub), *self.params.scalars())
+        self.n_contacts = _advance(particles_of(s), fe, te, g.cell(), self.t, dt_lbm / int(n_sub),
+                                   int(n_sub), self.params.contact_law(), self.params.dlvo_law())
         self.t += dt_lbm
         return np.nonzero(was.astype(bool) & ~s.alive.astype(bool))[0]
 

@@ -16,6 +16,10 @@ from .sphere import sphere_mass
 
 EMPTY = np.iinfo(np.int64).min
 MAX_CONTACTS = 24
+# history partner codes of the wall objects: the planes, and ridge box b at FIRST_BOX − b
+LOWER_PLANE = -1
+UPPER_PLANE = -2
+FIRST_BOX = -3
 
 
 @dataclass

@@ -8,9 +8,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from solver.errors import ParameterError
+from .kernel_args import kernel
 
 
 def check_boxes(boxes) -> np.ndarray:
@@ -25,7 +25,7 @@ def check_boxes(boxes) -> np.ndarray:
     return np.ascontiguousarray(b)
 
 
-@njit(cache=True)
+@kernel
 def box_normal(p, lo, hi, h, out_n):
     """Signed distance (m) from point p to box [lo, hi] and the unit outward normal toward p.
 
