@@ -1,4 +1,4 @@
-"""Plots of the coupled LBM–DEM verification records (solver/verification/coupled.py), from the
+"""Plots of the coupled LBM–DEM verification records (solver/verification/coupled/), from the
 records' ``details`` only (Record objects or their ``as_dict()`` form). matplotlib, Agg.
 
 ``plot_coupled(records, out_dir)`` writes one PNG per figure it recognises:

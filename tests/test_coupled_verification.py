@@ -1,4 +1,4 @@
-"""Coupled LBM–DEM verification cases: solver/verification/coupled.py.
+"""Coupled LBM–DEM verification cases: solver/verification/coupled/.
 
 Fast tests run coarse versions (d/δx = 6, small boxes, short horizons) and the formulas; the
 paper-resolution cases (d/δx = 10) are ``@pytest.mark.slow``. Hydrodynamic torque is not applied
