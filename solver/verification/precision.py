@@ -23,7 +23,7 @@ import time
 
 from solver.trial.run import MASS_DRIFT_MAX, Scene, run_trial
 from .registry import register
-from .stability import GROUP, Record, _run_monitored
+from .stability.monitor import GROUP, Record, _run_monitored
 
 MASS_DRIFT_BAR = MASS_DRIFT_MAX["f64"]          # 1e-6 relative
 D_CLOG_REL_TOL = 0.01
