@@ -13,6 +13,7 @@ from solver.errors import ParameterError
 from solver.trial.derive import lattice_time_step
 from ..dem import D, NU, RHO_F, RHO_RATIO
 
+
 GROUP = "coupled"
 TAU = 1.0  # ν* = 1/6 (paper §2.2)
 

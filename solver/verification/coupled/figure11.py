@@ -19,6 +19,7 @@ from ..registry import register
 from .common import (
     GROUP, TAU, asperity_lever_ratio, scene_units, stokes_drag, wall_shear_drag_coeff)
 
+
 # ----------------------------------------------------------------------------------------------
 # 5. §3.4 / figure 11: critical mean velocity for surface attachment
 # ----------------------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ from .common import (
     GROUP, TAU, _dtype, _gap_pair, _sub, binary_stokes, lubrication_force, scene_units,
     stokes_drag)
 
+
 # ----------------------------------------------------------------------------------------------
 # 1. Figure 3(a): no rebound at St_B = 0.4
 # ----------------------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ from ..dem import D, RHO_F, RHO_RATIO, Record, SIGMA
 from ..registry import register
 from .common import GROUP, TAU, _dtype, _gap_pair, _sub, scene_units, v0_from_adhesion
 
+
 # ----------------------------------------------------------------------------------------------
 # 3. Figure 4 in fluid
 # ----------------------------------------------------------------------------------------------

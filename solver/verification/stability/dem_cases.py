@@ -16,6 +16,7 @@ from solver.trial.derive import lattice_time_step
 from ..registry import Record as _Record, register
 from .monitor import GROUP, OVERLAP_MAX_D, Record
 
+
 # ---------------------------------------------------------------------------------------------
 # 6. contact across the periodic y boundary
 # ---------------------------------------------------------------------------------------------

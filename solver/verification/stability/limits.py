@@ -15,6 +15,7 @@ from solver.dem.sphere import sphere_volume
 from ..registry import Record as _Record, register
 from .monitor import GROUP, REDUCED, Record, _refusal, _run_monitored, _trial_record
 
+
 # ---------------------------------------------------------------------------------------------
 # 8. injection into a nearly full region
 # ---------------------------------------------------------------------------------------------

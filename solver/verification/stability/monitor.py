@@ -13,6 +13,7 @@ from solver.trial import health as _health
 from solver.errors import ParameterError
 from ..registry import Record as _Record
 
+
 GROUP = "stability"
 OVERLAP_MAX_D = _health.OVERLAP_MAX_D          # 5 % of d
 FLUID_ENERGY_GROWTH_MAX = 1.5                   # E_fluid(t) / E_fluid(0)

@@ -17,6 +17,7 @@ from ..registry import Record as _Record, register
 from .monitor import (
     GROUP, REDUCED, Record, WELL_EDGE_SIGMA, _refusal, _run_monitored, _trial_record)
 
+
 # ---------------------------------------------------------------------------------------------
 # 1. Ad_w = 70: stiff DLVO, particles in the primary minimum
 # ---------------------------------------------------------------------------------------------
