@@ -52,7 +52,9 @@ def run(spec, params: dict, seed: int, checkpoint=None) -> dict:
 #: What :func:`cost_seconds` projects, as ``clog plan`` says it.
 COST_BASIS = ("projected from the tier's measured seconds per coupled step (clog bench accuracy, "
               "on the paper's reference scene) × each point's LBM steps to D̄ stop × its fluid nodes "
-              "relative to that scene; an upper bound per trial, as a clogged trial stops earlier")
+              "relative to that scene. A clogged trial stops earlier; a small reduced scene costs "
+              "more than its node count says (measured on the demo campaign: 2.1× the estimate "
+              "with 1 worker, 4.6× with 2; docs/perf-notes.md)")
 
 
 def cost_seconds(spec, params: dict, derived: dict) -> float | None:
