@@ -1,0 +1,71 @@
+"""The outcome of one trial (:class:`TrialResult`) and its store record. Split from
+:mod:`solver.trial.run`, which re-exports it."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+# ---------------------------------------------------------------------------------------------
+# result
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class TrialResult:
+    """Outcome of one trial (SI units: s, m s⁻¹). ``status`` "done" or "failed"; ``clogged``
+    meaningful only when done; ``failure_reason`` the diagnosis of a failed trial."""
+
+    status: str
+    clogged: bool
+    failure_reason: str
+    t_clog: float
+    D_clog: float
+    t_end: float
+    D_end: float
+    phi_achieved: float
+    phi_target: float
+    n_sub: int
+    n_sub_reason: str
+    steps: int
+    n_injected: int
+    n_exits: int
+    n_present_end: int
+    series: dict
+    exit_times: list
+    wall_time: float
+    derived: dict
+    injection: dict
+    scene: dict
+    seed: int
+    provenance: dict
+    arch: dict = field(default_factory=dict)   # solver.trial.arch census at clog ({} otherwise)
+
+    @property
+    def outcome(self) -> str:
+        """"clogged", "not_clogged" or "failed"."""
+        if self.status != "done":
+            return "failed"
+        return "clogged" if self.clogged else "not_clogged"
+
+    def as_record(self) -> dict:
+        """The trial record (JSON-ready plain types) for the campaign store."""
+        rec = {
+            "status": self.status, "clogged": bool(self.clogged) if self.status == "done" else False,
+            "outcome": self.outcome, "failure_reason": self.failure_reason,
+            "t_clog": float(self.t_clog), "D_clog": float(self.D_clog),
+            "t_end": float(self.t_end), "D_end": float(self.D_end),
+            "phi_achieved": float(self.phi_achieved), "phi_target": float(self.phi_target),
+            "n_sub": int(self.n_sub), "n_sub_reason": self.n_sub_reason, "steps": int(self.steps),
+            "n_injected": int(self.n_injected), "n_exits": int(self.n_exits),
+            "n_present_end": int(self.n_present_end),
+            "series": {k: [float(x) for x in v] for k, v in self.series.items()},
+            "exit_times": [float(x) for x in self.exit_times],
+            "wall_time": float(self.wall_time),
+            "derived": {k: (float(v) if isinstance(v, (float, np.floating)) else
+                            int(v) if isinstance(v, (int, np.integer)) else str(v))
+                        for k, v in self.derived.items()},
+            "injection": self.injection, "scene": self.scene, "seed": int(self.seed),
+            "provenance": self.provenance,
+            "arch_n": int(self.arch["n"]) if self.arch else -1, "arch": self.arch,
+        }
+        return rec

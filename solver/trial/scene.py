@@ -1,0 +1,233 @@
+"""The trial's scene: one grid point, the scene block and the solver options, with the derived
+quantities (:class:`Scene`, defaults the paper's reference scene), and the planar Poiseuille
+profile the flow starts from. Split from :mod:`solver.trial.run`, which re-exports both."""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+
+import numpy as np
+
+from solver import dlvo as _dlvo
+from solver.trial import derive as _scene
+from solver.trial.injection import PHI_CAP
+from solver.coupling.units import LatticeUnits
+from solver.dem import Material
+from solver import fidelity as _fidelity
+from solver.errors import ParameterError
+from solver.lbm import geometry as _geometry
+from solver.lbm.fluid import check_mach, check_tau
+
+
+# ---------------------------------------------------------------------------------------------
+# physics helpers (one equation each)
+# ---------------------------------------------------------------------------------------------
+def poiseuille_profile(x, width: float, v_mean: float):
+    """Planar Poiseuille u_z(x) = 6⟨v⟩ x (W − x)/W² for 0 ≤ x ≤ W (mean ⟨v⟩ over the width; any
+    consistent units), 0 outside."""
+    x = np.asarray(x, dtype=np.float64)
+    u = 6.0 * v_mean * x * (width - x) / width ** 2
+    return np.where((x >= 0) & (x <= width), u, 0.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Scene
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Scene:
+    """One grid point + scene block + solver options. Defaults: the paper's reference scene
+    (w/d 1.8, St 0.1, no electrostatics, μ 1, d 5 µm, d/δx 10, h/d 15, l/d 20, D̄ 200)."""
+
+    # grid point
+    phi: float = 0.1
+    w_d: float = 1.8
+    St: float | None = 0.1
+    G: float | None = None            # Pa m⁻¹; replaces St when given
+    Ad_w: float = 0.0
+    Ad_p: float = 0.0
+    A132: float | None = None         # J; replaces Ad_w when given
+    A131: float | None = None         # J; replaces Ad_p when given
+    mu: float = Material.friction
+    d: float = 5e-6
+    # scene block (clogcampaign.spec.SceneSpec)
+    resolution: int = 10
+    h_d: float = 15.0
+    l_d: float = 20.0
+    ridge_height_d: float = 0.1
+    ridge_count: int = 5
+    ridge_length_d: float = 1.0
+    ridge_profile: str = "rectangular"
+    density_ratio: float = 3.5
+    rho_f: float = 1000.0
+    nu: float = 1.0e-6
+    tau: float = 1.0
+    collision: str = "bgk"
+    precision: str = "f64"
+    stop_D: float = 200.0
+    fidelity: str | None = None   # tier name; None: the tier these numerics are, else "custom"
+    dlvo: _dlvo.DLVOConstants = _dlvo.DLVOConstants()
+    youngs_modulus: float = Material.youngs_modulus
+    poisson: float = Material.poisson
+    restitution: float = Material.restitution
+    # hydrodynamic radius of the lattice spheres: "nominal" (the paper's method) or "calibrated"
+    # (mapped with R + radius_offset_lu; ΔR from clogcampaign's committed table, docs/design.md)
+    hydrodynamic_radius: str = "nominal"
+    radius_offset_lu: float = 0.0
+    # solver options
+    mapping: str = "linear"
+    apply_torque: bool = False
+    pressure_force: bool = True
+    init_flow: str = "poiseuille"
+    clog_window_d: float = 20.0
+    clog_front_tol_d: float = 1.0
+    v_stop_frac: float = 0.01
+    inject_every_d: float = 0.05
+    health_every: int = 100
+    max_steps_factor: float = 20.0
+    derived: dict = field(init=False, compare=False, repr=False, default=None)
+
+    def __post_init__(self):
+        if not (isinstance(self.resolution, (int, np.integer)) and self.resolution >= 4):
+            raise ParameterError("resolution", f"d/δx must be an integer ≥ 4, got {self.resolution!r}")
+        if not (0.0 < self.phi <= PHI_CAP + 1e-12):
+            raise ParameterError("phi", f"must be in (0, {PHI_CAP}], got {self.phi!r}")
+        if not (self.w_d > 0 and math.isfinite(self.w_d)):
+            raise ParameterError("w_d", f"must be > 0, got {self.w_d!r}")
+        if self.w_d + self.ridge_height_d < 1.0:
+            raise ParameterError("w_d", f"the recessed channel w + a = {self.w_d + self.ridge_height_d:g} d "
+                                        "is narrower than a particle")
+        if not (self.stop_D > 0):
+            raise ParameterError("stop_D", f"must be > 0, got {self.stop_D!r}")
+        for k in ("clog_window_d", "clog_front_tol_d", "v_stop_frac", "inject_every_d", "max_steps_factor"):
+            if not (getattr(self, k) > 0):
+                raise ParameterError(k, f"must be > 0, got {getattr(self, k)!r}")
+        if self.collision not in ("bgk", "trt"):
+            raise ParameterError("collision", f"must be 'bgk' or 'trt', got {self.collision!r}")
+        if self.precision not in ("f64", "f32"):
+            raise ParameterError("precision", f"must be 'f64' or 'f32', got {self.precision!r}")
+        if self.mapping not in ("linear", "exact"):
+            raise ParameterError("mapping", f"must be 'linear' or 'exact', got {self.mapping!r}")
+        if self.init_flow not in ("poiseuille", "rest"):
+            raise ParameterError("init_flow", f"must be 'poiseuille' or 'rest', got {self.init_flow!r}")
+        if int(self.health_every) < 1:
+            raise ParameterError("health_every", "must be ≥ 1")
+        check_tau(self.tau)
+        self._check_hydrodynamic_radius()
+        tier = _fidelity.tier_of(self.resolution, self.collision, self.tau, self.precision)
+        if self.hydrodynamic_radius == "calibrated":
+            if self.fidelity in _fidelity.TIERS:
+                raise ParameterError("hydrodynamic_radius", f"calibrated is refused under the "
+                                     f"{self.fidelity} tier (a named tier keeps the nominal PSM "
+                                     "radius, the paper's method); use fidelity 'custom'")
+            tier = None                       # calibrated numerics are no tier's
+        if self.fidelity is None:
+            object.__setattr__(self, "fidelity", tier or "custom")
+        elif self.fidelity in _fidelity.TIERS and tier != self.fidelity:
+            raise ParameterError("fidelity", f"{self.fidelity} sets "
+                                 f"{_fidelity.tier_numerics(self.fidelity)}, but the scene has "
+                                 f"resolution {self.resolution}, collision {self.collision}, tau "
+                                 f"{self.tau:g}, precision {self.precision}; use 'custom'")
+        elif self.fidelity not in _fidelity.TIERS and self.fidelity != "custom":
+            raise ParameterError("fidelity", f"must be one of {', '.join(_fidelity.TIERS)}, custom; "
+                                             f"got {self.fidelity!r}")
+        self.material()                       # DEM ParameterErrors
+        der = _scene.derive(self.point(), self._spec_view())
+        # Poiseuille peak 1.5⟨v⟩ must be a low-Mach lattice velocity (raises ParameterError)
+        try:
+            check_mach(1.5 * der["v_mean_lu"], "St")
+        except ParameterError as e:
+            raise ParameterError("G" if self.G is not None else "St", e.message) from None
+        cell = self.cell()                    # geometry ParameterErrors
+        der = dict(der)
+        der.update({"w_d_effective": cell.w_d_effective, "a_d_effective": cell.a_d_effective,
+                    "h_d_effective": cell.h_d_effective, "l_d_effective": cell.l_d_effective,
+                    "nx": cell.nx, "ny": cell.ny, "nz": cell.nz, "fluid_nodes": cell.fluid_nodes})
+        object.__setattr__(self, "derived", der)
+
+    def _check_hydrodynamic_radius(self):
+        if self.hydrodynamic_radius not in ("nominal", "calibrated"):
+            raise ParameterError("hydrodynamic_radius", "must be 'nominal' or 'calibrated', got "
+                                                        f"{self.hydrodynamic_radius!r}")
+        off = self.radius_offset_lu
+        if not (isinstance(off, (int, float)) and math.isfinite(off) and abs(off) < 1.0):
+            raise ParameterError("radius_offset_lu", f"must be a finite offset within ±1 δx, got {off!r}")
+        if self.hydrodynamic_radius == "nominal" and off != 0.0:
+            raise ParameterError("radius_offset_lu", "must be 0 with hydrodynamic_radius 'nominal'")
+        if self.hydrodynamic_radius == "calibrated" and off == 0.0:
+            raise ParameterError("radius_offset_lu", "calibrated needs the configuration's ΔR "
+                                                     "(from the hydrodynamic-radius table)")
+
+    # -- construction ---------------------------------------------------------------------------
+    @classmethod
+    def from_campaign(cls, params: dict, scene_spec, **options) -> "Scene":
+        """The Scene of a campaign grid point ``params`` (w_d, St or G, Ad_w or A132, Ad_p or
+        A131, mu, phi, optional d) and the campaign's scene block ``scene_spec``."""
+        p = dict(params)
+        s = scene_spec
+        kw = dict(
+            phi=float(p["phi"]), w_d=float(p["w_d"]), mu=float(p.get("mu", cls.mu)),
+            d=float(p.get("d", s.d)),
+            St=float(p["St"]) if "St" in p else None, G=float(p["G"]) if "G" in p else None,
+            Ad_w=float(p.get("Ad_w", cls.Ad_w)), Ad_p=float(p.get("Ad_p", cls.Ad_p)),
+            A132=float(p["A132"]) if "A132" in p else None,
+            A131=float(p["A131"]) if "A131" in p else None,
+            resolution=int(s.resolution), h_d=float(s.h_d), l_d=float(s.l_d),
+            ridge_height_d=float(s.ridge.height_d), ridge_count=int(s.ridge.count),
+            ridge_length_d=float(s.ridge.length_d), ridge_profile=str(s.ridge.profile),
+            density_ratio=float(s.density_ratio), rho_f=float(s.rho_f), nu=float(s.nu),
+            tau=float(s.tau), collision=str(s.collision), precision=str(s.precision),
+            stop_D=float(s.stop_D), fidelity=str(s.fidelity),
+            hydrodynamic_radius=str(getattr(s, "hydrodynamic_radius", "nominal")),
+            dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
+            youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
+            restitution=float(s.dem.restitution))
+        if kw["St"] is None and kw["G"] is None:
+            kw["St"] = cls.St
+        kw.update(options)
+        return cls(**kw)
+
+    def point(self) -> dict:
+        """The grid point in :func:`solver.trial.derive.derive`'s form."""
+        p = {"w_d": self.w_d, "phi": self.phi, "mu": self.mu, "d": self.d}
+        if self.G is not None:
+            p["G"] = self.G
+        else:
+            p["St"] = self.St
+        p["A132" if self.A132 is not None else "Ad_w"] = self.A132 if self.A132 is not None else self.Ad_w
+        p["A131" if self.A131 is not None else "Ad_p"] = self.A131 if self.A131 is not None else self.Ad_p
+        return p
+
+    def _spec_view(self):
+        c = self.dlvo
+        return SimpleNamespace(
+            resolution=self.resolution, d=self.d, rho_f=self.rho_f, nu=self.nu, tau=self.tau,
+            density_ratio=self.density_ratio, stop_D=self.stop_D,
+            dlvo=SimpleNamespace(kappa=c.kappa, permittivity=c.permittivity, psi=c.psi,
+                                 sigma=c.sigma, cutoff=c.cutoff, inner_ramp=c.inner_ramp),
+            dem=SimpleNamespace(youngs_modulus=self.youngs_modulus, poisson=self.poisson,
+                                restitution=self.restitution))
+
+    def material(self) -> Material:
+        return Material(youngs_modulus=self.youngs_modulus, poisson=self.poisson,
+                        restitution=self.restitution, friction=self.mu,
+                        density=self.density_ratio * self.rho_f)
+
+    def cell(self) -> _geometry.TestCell:
+        return _geometry.test_cell(w_d=self.w_d, a_d=self.ridge_height_d, n_ridges=self.ridge_count,
+                                   ridge_length_d=self.ridge_length_d, profile=self.ridge_profile,
+                                   h_d=self.h_d, l_d=self.l_d, resolution=int(self.resolution))
+
+    def units(self) -> LatticeUnits:
+        return LatticeUnits(self.derived["dx_si"], self.derived["dt_si"], self.rho_f)
+
+    def as_dict(self) -> dict:
+        """Plain fields (JSON-ready), derived values excluded."""
+        out = {}
+        for f in dataclasses.fields(self):
+            if f.name == "derived":
+                continue
+            v = getattr(self, f.name)
+            out[f.name] = dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v
+        return out
