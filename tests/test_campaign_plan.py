@@ -9,6 +9,14 @@ import time
 import pytest
 
 from campaign_helpers import clog_cmd, run_clog, write_campaign
+
+
+def _as_from_a_terminal():
+    """Child set-up for the Ctrl-C tests: SIGINT at its default and unblocked, as in a process a
+    terminal starts. (A shell starts background jobs with SIGINT ignored, and a Python started
+    so keeps ignoring it; the tests run the same wherever they are started from.)"""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 from clogcampaign.plan import plan_table
 from clogcampaign.spec import parse_campaign
 
@@ -69,7 +77,8 @@ def test_plan_cli_prints_counts_and_writes_nothing(tmp_path):
 def test_ctrl_c_stops_cleanly_and_resume_finishes(tmp_path):
     camp = write_campaign(tmp_path, trials=3, cost=0.2)
     p = subprocess.Popen(clog_cmd("run", str(camp), "--workers", "2", "--no-progress"), cwd=tmp_path,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_as_from_a_terminal)
     store = tmp_path / "runs" / "syn" / "trials"
     # interrupt mid-run: once two trials are recorded (worker start-up takes tens of seconds on
     # a loaded 2-core machine, so the wait is bounded generously, and a run that never got there
@@ -111,7 +120,7 @@ def test_ctrl_c_to_the_process_group_during_worker_start_up_is_clean(tmp_path):
     camp = write_campaign(tmp_path, trials=3, cost=0.2)
     p = subprocess.Popen(clog_cmd("run", str(camp), "--workers", "2", "--no-progress"), cwd=tmp_path,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         start_new_session=True)
+                         start_new_session=True, preexec_fn=_as_from_a_terminal)
     store = tmp_path / "runs" / "syn"
     deadline = time.time() + 300
     while time.time() < deadline and not (store / "claims").exists():
