@@ -9,7 +9,7 @@ from numba import njit
 
 from ..lbm.psm import b_weight, eps_node, visit_radius
 
-__all__ = ['_irange', '_wrap', '_segments', '_build', '_expand', '_near_flags', '_sum_eps', '_scatter_own', '_scatter_shared', '_scatter_all', '_gather', '_gather_clear', '_clear', '_clear_fields']
+__all__ = ["_gather_into", '_irange', '_wrap', '_segments', '_build', '_expand', '_near_flags', '_sum_eps', '_scatter_own', '_scatter_shared', '_scatter_all', '_gather', '_gather_clear', '_clear', '_clear_fields']
 
 
 @njit(cache=True)
@@ -314,12 +314,17 @@ def _scatter_all(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, 
 
 
 @njit(cache=True)
-def _gather(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, ns, cs):
-    """Per particle Σ w·F and Σ w·(r × F) over its nodes (entries with w = 0 are not read)."""
+def _gather_into(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, ns, cs,
+                 clear, near, eps_field, B, us):
+    """Per particle Σ w·F and Σ w·(r × F) over its nodes (entries with w = 0 are not read); with
+    ``clear``, also :func:`_clear_fields` at the same nodes in the same pass (right after the LBM
+    step every one of these nodes is out of cache: one pass fetches its F, B and u_s lines
+    together instead of two passes)."""
     n = seg_ptr.shape[0] - 1
     force = np.zeros((n, 3))
     torque = np.zeros((n, 3))
     for p in range(n):
+        clr = clear and near[p] != 0
         fx = 0.0
         fy = 0.0
         fz = 0.0
@@ -335,10 +340,17 @@ def _gather(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, 
             rz0 = seg_d[s, 2]
             wrap = pz and (k0 < 0 or k0 + seg_len[s] > nz)
             for q in range(seg_len[s]):
+                m = base + (_wrap(k0 + q, nz) if wrap else k0 + q)
+                if clear:
+                    if clr:
+                        eps_field[m] = 0.0
+                    B[m] = 0.0
+                    us[m * ns] = 0.0
+                    us[m * ns + cs] = 0.0
+                    us[m * ns + 2 * cs] = 0.0
                 sh = w[e0 + q]
                 if sh == 0.0:          # ε = 0 entry: B = 0 there, the LBM's F is not valid
                     continue
-                m = base + (_wrap(k0 + q, nz) if wrap else k0 + q)
                 gx = sh * F[m * ns]
                 gy = sh * F[m * ns + cs]
                 gz = sh * F[m * ns + 2 * cs]
@@ -359,59 +371,19 @@ def _gather(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, 
 
 
 @njit(cache=True)
+def _gather(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, ns, cs):
+    """Per particle Σ w·F and Σ w·(r × F) over its nodes (:func:`_gather_into`, no clearing)."""
+    none = np.zeros(0)
+    return _gather_into(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, ns,
+                        cs, False, np.zeros(0, dtype=np.uint8), none, none, none)
+
+
+@njit(cache=True)
 def _gather_clear(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, ns, cs,
                   near, eps_field, B, us):
-    """:func:`_gather` (same arithmetic, same order: the same bits) and :func:`_clear_fields` in
-    one pass over the mapped nodes. Right after the LBM step every one of these nodes is out of
-    cache (the step streamed the whole lattice through it); one pass fetches its F, B and u_s
-    lines together instead of in two separate passes."""
-    n = seg_ptr.shape[0] - 1
-    force = np.zeros((n, 3))
-    torque = np.zeros((n, 3))
-    for p in range(n):
-        clr = near[p] != 0
-        fx = 0.0
-        fy = 0.0
-        fz = 0.0
-        tx = 0.0
-        ty = 0.0
-        tz = 0.0
-        for s in range(seg_ptr[p], seg_ptr[p + 1]):
-            base = seg_base[s]
-            k0 = seg_k0[s]
-            e0 = seg_start[s]
-            rx = seg_d[s, 0]
-            ry = seg_d[s, 1]
-            rz0 = seg_d[s, 2]
-            wrap = pz and (k0 < 0 or k0 + seg_len[s] > nz)
-            for q in range(seg_len[s]):
-                m = base + (_wrap(k0 + q, nz) if wrap else k0 + q)
-                if clr:
-                    eps_field[m] = 0.0
-                B[m] = 0.0
-                us[m * ns] = 0.0
-                us[m * ns + cs] = 0.0
-                us[m * ns + 2 * cs] = 0.0
-                sh = w[e0 + q]
-                if sh == 0.0:          # ε = 0 entry: B = 0 there, the LBM's F is not valid
-                    continue
-                gx = sh * F[m * ns]
-                gy = sh * F[m * ns + cs]
-                gz = sh * F[m * ns + 2 * cs]
-                rz = rz0 + q
-                fx += gx
-                fy += gy
-                fz += gz
-                tx += ry * gz - rz * gy
-                ty += rz * gx - rx * gz
-                tz += rx * gy - ry * gx
-        force[p, 0] = fx
-        force[p, 1] = fy
-        force[p, 2] = fz
-        torque[p, 0] = tx
-        torque[p, 1] = ty
-        torque[p, 2] = tz
-    return force, torque
+    """:func:`_gather` (the same bits) and :func:`_clear_fields` in one pass (:func:`_gather_into`)."""
+    return _gather_into(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, w, nz, pz, F, ns,
+                        cs, True, near, eps_field, B, us)
 
 
 @njit(cache=True)
