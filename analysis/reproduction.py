@@ -193,6 +193,31 @@ def sweep_section(datasets: dict, n_boot: int) -> list[str]:
     return L + [""]
 
 
+def arch_section(datasets: dict) -> list[str]:
+    """The arch size at clog per campaign and w/d, against the paper's n = ⌈w/d⌉ + 1 (§5) and its
+    figure 14 (n 2 or 3 at w/d 1.8, n 4 at 2.4)."""
+    from .verdicts import arch_sizes, sizes_text, select
+    L = ["## Arch size at clog", "",
+         "The arch census of each clogged trial (`arch_n`: particles in the shortest wall-to-wall "
+         "contact chain of the most downstream spanning set of stationary particles) per w/d, "
+         "against the paper's rule n = ⌈w/d⌉ + 1 (§5; figure 14 shows n 2 or 3 at w/d 1.8 and 4 at "
+         "2.4).", ""]
+    rows = []
+    for name, ds in datasets.items():
+        if "arch_n" not in ds or "w_d" not in ds.coords:
+            continue
+        for w in np.atleast_1d(np.asarray(ds["w_d"], dtype=float)):
+            got = arch_sizes(select(ds, {"w_d": float(w)}))
+            if got is None or not (sum(got[0].values()) + got[1]):
+                continue
+            rows.append(f"| {_label(name, ds)} | {w:g} | {math.ceil(w - 1e-9) + 1} | "
+                        f"{sizes_text(*got)} |")
+    if not rows:
+        return L + ["No clogged trial with an arch census yet.", ""]
+    return L + ["| campaign | w/d | paper's n = ⌈w/d⌉ + 1 | arch sizes of the clogs (trials) |",
+                "|---|---|---|---|"] + rows + [""]
+
+
 def local_section(claims, local_dir: Path | None) -> list[str]:
     """What the reduced local campaigns can and cannot decide, from their campaign files."""
     from clogcampaign.errors import CampaignError
@@ -328,7 +353,9 @@ def _rule_text(r) -> str:
             "phi5_above": lambda: (f"φ̄5 above claim {r.phi5_above.claim}'s φ̄5"
                                    + (" beyond both bootstrap CIs" if r.phi5_above.beyond_ci else "")
                                    + f" ({r.of} trials per φ̄)"),
-            "w_star": lambda: f"widest clogging w/d is {r.w_star:g}, every wider tested w/d 0 of {r.of}"}[k]()
+            "w_star": lambda: f"widest clogging w/d is {r.w_star:g}, every wider tested w/d 0 of {r.of}",
+            "arch_n_in": lambda: (f"of ≥ {r.of} censused clogs, a share ≥ {r.share:g} has arch size n in "
+                                  "{" + ", ".join(str(n) for n in r.arch_n_in) + "}")}[k]()
     return f"{text} at {at}" if at else text
 
 
@@ -370,7 +397,7 @@ def main(argv=None) -> int:
             figures.append((title, "", why if fig_dir is not None else "no --doc given"))
     text = render(claims, rows, datasets, [str(s) for s in a.stores], missing, figures,
                   local_section(claims, Path(a.local) if a.local else None), a.claims,
-                  sweep_section(datasets, a.n_boot), a.local)
+                  sweep_section(datasets, a.n_boot) + arch_section(datasets), a.local)
     write_page(text, a.doc)
     return 0
 

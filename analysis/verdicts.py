@@ -3,7 +3,8 @@
 For every claim and every campaign it reads that has a dataset, each rule is evaluated at its grid
 point(s) from the trials with ``status == "done"`` (failed and pending trials are never outcomes):
 P = N_clog / N_done with its Wilson 95 % interval, or φ̄5 with its bootstrap 95 % CI
-(:func:`analysis.fit.fit_combination`). A rule gives ``pass``, ``fail`` or ``undecided`` (fewer
+(:func:`analysis.fit.fit_combination`), or the arch sizes of the clogs (``arch_n``, with the Wilson
+interval of the listed sizes' share). A rule gives ``pass``, ``fail`` or ``undecided`` (fewer
 trials than the rule's ``of`` and the outcome still open), or ``no_point`` (the dataset lacks the
 point).
 
@@ -238,6 +239,47 @@ def eval_w_star(rule, ds: xr.Dataset) -> Outcome:
     return Outcome(res, ours, n_done)
 
 
+def arch_sizes(sub: xr.Dataset) -> tuple[dict[int, int], int] | None:
+    """({arch size n: clogs}, clogs not censused) over the done, clogged trials of ``sub``; n 0 is
+    a clog whose census found no wall-to-wall set (docs/dataset.md ``arch_n``). None when the
+    dataset carries no census."""
+    if "arch_n" not in sub:
+        return None
+    done = np.asarray(sub["status"]).astype(str) == "done"
+    clog = np.asarray(sub["clogged"]).astype(bool) & done
+    n = np.asarray(sub["arch_n"]).astype(int)[clog]
+    sizes, k = np.unique(n[n >= 0], return_counts=True)
+    return {int(a): int(b) for a, b in zip(sizes, k)}, int((n < 0).sum())
+
+
+def sizes_text(hist: dict[int, int], uncensused: int) -> str:
+    parts = [f"n {a}: {b}" if a else f"no spanning set: {b}" for a, b in sorted(hist.items())]
+    if uncensused:
+        parts.append(f"not censused: {uncensused}")
+    return ", ".join(parts) or "no clog"
+
+
+def eval_arch_n(rule, ds: xr.Dataset) -> Outcome:
+    """arch_n_in: the share of censused clogs at the rule's point whose arch size is listed."""
+    sub = select(ds, rule.at)
+    if sub is None:
+        return Outcome("no_point", f"{_where(rule.at)}: not in this campaign")
+    got = arch_sizes(sub)
+    if got is None:
+        return Outcome("no_point", f"{_where(rule.at)}: this dataset has no arch census")
+    hist, uncensused = got
+    total = sum(hist.values())
+    inside = sum(b for a, b in hist.items() if a in rule.arch_n_in)
+    lo, hi = wilson(inside, total)
+    listed = "/".join(str(n) for n in rule.arch_n_in)
+    share = "–" if not total else f"{inside / total:.2f} [{lo:.2f}, {hi:.2f}]"
+    ours = f"{_where(rule.at)}: arch sizes {sizes_text(hist, uncensused)}; n in {{{listed}}}: " \
+           f"{inside}/{total}, share {share}" + realised(sub)
+    if total < rule.of:
+        return Outcome("undecided", ours, total)
+    return Outcome("pass" if inside >= rule.share * total else "fail", ours, total)
+
+
 @dataclass
 class Phi5:
     value: float      # NaN when censored
@@ -363,6 +405,8 @@ def evaluate(claims, datasets: dict[str, xr.Dataset], n_boot: int = 1000) -> lis
                 kind = rule.kind()
                 if kind == "w_star":
                     o = eval_w_star(rule, ds)
+                elif kind == "arch_n_in":
+                    o = eval_arch_n(rule, ds)
                 elif kind == "phi5_above":
                     ref = first.get(rule.phi5_above.claim)
                     o = eval_phi5_above(rule, ds, ref, n_boot)

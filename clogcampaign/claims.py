@@ -1,9 +1,9 @@
 """The claims file: the paper's conclusions as data (``campaigns/reproduction/claims.yaml``).
 
 Each claim names the campaign(s) whose datasets it reads, the statistic it is judged on (``P`` with
-a Wilson interval at one grid point, or ``phi5``/``phi95`` with the bootstrap CI), where it comes
-from in the paper, and one or more pass rules, all of which must hold. A rule is a mapping whose
-first key names its kind:
+a Wilson interval at one grid point, ``phi5``/``phi95`` with the bootstrap CI, or ``arch_n``, the
+arch sizes of the clogs), where it comes from in the paper, and one or more pass rules, all of
+which must hold. A rule is a mapping whose first key names its kind:
 
 ``{at_least: K, of: N, at: {...}}``   ≥ K of N trials clog at the point ``at`` (with more than
                                       N done: the same fraction)
@@ -14,6 +14,9 @@ first key names its kind:
                                       (beyond both bootstrap CIs), N trials per φ̄
 ``{w_star: W, of: N, at: {...}}``     the widest tested w/d with a clog is W and every wider
                                       tested w/d has 0 of N
+``{arch_n_in: [n, ...], share: S, of: N, at: {...}}``  of the clogs at ``at`` whose arch was
+                                      censused (at least N of them), a share ≥ S has its arch size
+                                      n (``arch_n``, particles in the wall-to-wall chain) in the list
 
 This module only validates (the framework holds no physics and no statistics); the verdicts are
 computed by :mod:`analysis.verdicts`. Errors are one line naming the YAML path and line
@@ -24,13 +27,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from .errors import CampaignError
 from .spec import AXES, SLUG
 from .yamlload import format_path, load_yaml
 
-STATISTICS = ("P", "phi5", "phi95")
+STATISTICS = ("P", "phi5", "phi95", "arch_n")
 #: Grid coordinates a rule's ``at`` may select (the campaign axes).
 AT_KEYS = tuple(AXES)
 
@@ -89,11 +92,25 @@ class WStar(_Rule):
     direction: Literal["trend"] = "trend"
 
 
+class ArchNIn(_Rule):
+    arch_n_in: list[int] = Field(min_length=1)
+    share: float = Field(gt=0.0, le=1.0)
+    of: int = Field(ge=1)
+    direction: Literal["trend"] = "trend"
+
+    @field_validator("arch_n_in")
+    @classmethod
+    def _sizes(cls, v):
+        if any(n < 1 for n in v):
+            raise ValueError("arch sizes must be whole numbers of particles >= 1")
+        return sorted(set(v))
+
+
 RULES = {"at_least": AtLeast, "none_of": NoneOf, "P_below": PBelow, "P_at_least": PAtLeast,
-         "phi5_above": Phi5Above, "w_star": WStar}
+         "phi5_above": Phi5Above, "w_star": WStar, "arch_n_in": ArchNIn}
 #: The statistic each rule kind reads.
 RULE_STATISTIC = {"at_least": "P", "none_of": "P", "P_below": "P", "P_at_least": "P",
-                  "phi5_above": "phi5", "w_star": "P"}
+                  "phi5_above": "phi5", "w_star": "P", "arch_n_in": "arch_n"}
 
 
 class Paper(_Strict):

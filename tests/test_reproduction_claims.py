@@ -38,13 +38,13 @@ def test_shipped_claims_file_validates_and_names_every_reproduction_campaign():
     names = {load_campaign(f)[0].name for f in (ROOT / "campaigns/reproduction").rglob("*.yaml")
              if f.name != "claims.yaml"}
     assert set(claims.campaigns()) <= names
-    assert {"reference", "width-no-clog", "width-clog", "width-star", "high-st", "adhesion"} \
-        == {c.id for c in claims.claims}
+    assert {"reference", "width-no-clog", "width-clog", "width-star", "high-st", "adhesion",
+            "arch-size-narrow", "arch-size-wide"} == {c.id for c in claims.claims}
 
 
 @pytest.mark.parametrize("edit, where, allowed", [
     (("at_least: 6, of: 10", "most_of: 6, of: 10"), "claims[0].rules[0]", "at_least, none_of"),
-    (("statistic: P", "statistic: Q"), "claims[0].statistic", "'P', 'phi5' or 'phi95'"),
+    (("statistic: P", "statistic: Q"), "claims[0].statistic", "'P', 'phi5', 'phi95' or 'arch_n'"),
     (("{w_d: 1.8, phi: 0.07}", "{wd: 1.8, phi: 0.07}"), "claims[0].rules[0].at.wd", "w_d"),
     (("{claim: ref}", "{claim: nowhere}"), "claims[1].rules[0].phi5_above.claim", "allowed: ref"),
     (("of: 10, at:", "of: 10, by: 2, at:"), "claims[0].rules[0].by", "allowed: at, at_least, of"),
@@ -55,6 +55,34 @@ def test_shipped_claims_file_validates_and_names_every_reproduction_campaign():
 def test_malformed_claims_name_the_field(edit, where, allowed):
     text = GOOD.replace(*edit)
     assert text != GOOD
+    with pytest.raises(CampaignError) as e:
+        parse_claims(text, source="c.yaml")
+    msg = e.value.one_line()
+    assert where in msg and allowed in msg and "\n" not in msg
+
+
+ARCH = """\
+claims:
+  - id: arch
+    title: t
+    paper: {source: "figure 14", value: "n 2 or 3"}
+    campaigns: [a]
+    statistic: arch_n
+    rules:
+      - {arch_n_in: [2, 3], share: 0.5, of: 5, at: {w_d: 1.8}}
+"""
+
+
+@pytest.mark.parametrize("edit, where, allowed", [
+    (("statistic: arch_n", "statistic: P"), "claims[0].statistic", "allowed with statistic P"),
+    (("[2, 3]", "[0, 3]"), "claims[0].rules[0].arch_n_in", "whole numbers of particles >= 1"),
+    (("share: 0.5", "share: 1.5"), "claims[0].rules[0].share", "less than or equal to 1"),
+    (("share: 0.5, ", ""), "claims[0].rules[0].share", "required"),
+])
+def test_malformed_arch_size_rule_names_the_field(edit, where, allowed):
+    assert parse_claims(ARCH, source="c.yaml").rules["arch"][0].arch_n_in == [2, 3]
+    text = ARCH.replace(*edit)
+    assert text != ARCH
     with pytest.raises(CampaignError) as e:
         parse_claims(text, source="c.yaml")
     msg = e.value.one_line()

@@ -251,3 +251,43 @@ def test_a_tier_that_snaps_the_geometry_shows_the_realised_width():
     ds["derived_w_d_effective"] = (("w_d", "phi"), [[2.6]])
     ds["derived_a_d_effective"] = (("w_d", "phi"), [[0.1]])
     assert "realised" not in V.evaluate(cl, {"a": ds})[0].ours
+
+
+ARCH_RULE = "{arch_n_in: [2, 3], share: 0.5, of: 5, at: {w_d: 1.8}}"
+
+
+def arch_ds(sizes, *, census=True):
+    """One w/d, one φ̄: a done, clogged trial per entry of ``sizes`` (its arch_n; -1 not
+    censused, 0 no spanning set), then two done trials that did not clog."""
+    n = len(sizes) + 2
+    ds = counts_ds("a", {(0, 0): (len(sizes), n)}, n)
+    if census:
+        arch = np.full(ds["clogged"].shape, -1, dtype=np.int32)
+        arch[0, 0, :len(sizes)] = sizes
+        ds["arch_n"] = (ds["clogged"].dims, arch)
+    return ds
+
+
+@pytest.mark.parametrize("sizes, verdict, share", [
+    ([2, 3, 3, 2, 4], V.REPRODUCED, "4/5"),
+    ([2, 4, 4, 5, 3], V.NOT_REPRODUCED, "2/5"),
+    ([3, 3, 3, -1, -1], V.NOT_ENOUGH, "3/3"),        # only 3 censused clogs: fewer than 5
+    ([2, 0, 0, 0, 3], V.NOT_REPRODUCED, "2/5"),      # no spanning set counts against
+])
+def test_arch_size_rule(sizes, verdict, share):
+    cl = claims(("arch", "a", "arch_n", [ARCH_RULE]))
+    row = V.evaluate(cl, {"a": arch_ds(sizes)})[0]
+    assert row.verdict == verdict
+    assert f"n in {{2/3}}: {share}" in row.ours
+    hist = V.arch_sizes(arch_ds(sizes))[0]
+    assert all(f"n {k}: {v}" in row.ours for k, v in hist.items() if k)
+    assert ("not censused: 2" in row.ours) == (sizes.count(-1) == 2)
+
+
+def test_arch_size_rule_without_a_census_is_not_enough_trials_and_the_page_says_so(tmp_path):
+    cl = claims(("arch", "a", "arch_n", [ARCH_RULE]))
+    row = V.evaluate(cl, {"a": arch_ds([2, 3], census=False)})[0]
+    assert row.verdict == V.NOT_ENOUGH and "no arch census" in row.ours
+    lines = reproduction.arch_section({"a": arch_ds([2, 3, 3, -1])})
+    table = [l for l in lines if l.startswith("| a")]
+    assert table == ["| a (paper) | 1.8 | 3 | n 2: 1, n 3: 2, not censused: 1 |"]

@@ -1,7 +1,9 @@
 # The paper's conclusions as data (python -m analysis.reproduction; make reproduction-page).
 # Each claim: the campaigns it reads (campaign names; local/ ones are reduced), its statistic, its
 # pass rules (all must hold; rule kinds in clogcampaign/claims.py) and where it is in the paper.
-# Mechanical unless stated; mu 1.
+# Mechanical unless stated; mu 1. An arch-size rule (arch_n_in) asks that at least `share` of the
+# censused clogs have their arch size in the list: the paper shows typical arches (figure 14), not
+# every one, so a majority is the test.
 title: "Reproduction of the conclusions of Di Vaira et al. (2023)"
 claims:
   - id: reference
@@ -51,3 +53,18 @@ claims:
     rules:
       - {at_least: 18, of: 20, at: {w_d: 1.8, phi: 0.01}}
       - {P_at_least: 0.95, of: 20, at: {w_d: 1.8, phi: 0.01}}
+  - id: arch-size-narrow
+    title: "Arches of two or three particles at w/d 1.8"
+    paper: {source: "figure 14(a), §4.1 and §5", value: "initial arches of n = 2 or 3 at w/d 1.8 (n = ⌈w/d⌉ + 1 = 3; two-particle arches for w/d ≤ 2)"}
+    campaigns: [reproduction-reference, reproduction-reference-local]
+    statistic: arch_n
+    rules:
+      - {arch_n_in: [2, 3], share: 0.5, of: 5, at: {w_d: 1.8}}
+  - id: arch-size-wide
+    title: "Arches of four particles in the clogs at w/d 2.4 and 2.6"
+    paper: {source: "figure 14(b), §4.1 and §5", value: "n = 4 at w/d 2.4 (n = ⌈w/d⌉ + 1 = 4 at 2.4 and 2.6)"}
+    campaigns: [reproduction-width, reproduction-width-clog-local]
+    statistic: arch_n
+    rules:
+      - {arch_n_in: [4], share: 0.5, of: 3, at: {w_d: 2.4}}
+      - {arch_n_in: [4], share: 0.5, of: 3, at: {w_d: 2.6}}
