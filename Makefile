@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
 .PHONY: install test verify run bench clean test-slurm test-browser reference-case-page adaptive-page \
-  reproduction-page
+  reproduction-page precision-records
 
 install: $(STAMP)
 
@@ -70,6 +70,12 @@ reproduction-page: install
 # synthetic-logistic model (200 simulated campaigns per shape, in-process; minutes on one core).
 adaptive-page: install
 	$(BIN)/python -m analysis.adaptive_study --doc docs/adaptive-sampling.md
+
+# docs/precision-records.json: the two f32 bars a tier must clear before it runs in single precision
+# (solver/verification/precision.py; about an hour on one core).
+precision-records: install
+	NUMBA_NUM_THREADS=1 $(BIN)/clog verify --case f32_mass_drift --case f32_outcomes \
+	  --json docs/precision-records.json
 
 bench: install
 	$(BIN)/clog bench lbm

@@ -33,3 +33,16 @@ def test_f32_mass_drift_case_reads_the_drift_over_its_horizon():
     assert d["ran_horizon"] and d["steps"] == 300 and d["checks"] >= 3
     assert d["scene"]["precision"] == "f32" and rec.tolerance == MASS_DRIFT_BAR
     assert 0.0 <= rec.value < 1e-3 and rec.passed == (rec.value <= MASS_DRIFT_BAR)
+
+
+def test_clog_verify_case_selects_by_name_and_refuses_an_unknown_one(tmp_path):
+    from click.testing import CliRunner
+    from clogcampaign.cli import main
+    from solver.verification import cases
+    assert [c.func.__name__ for c in cases(names={"f32_mass_drift", "f32_outcomes"})] == \
+        ["f32_mass_drift", "f32_outcomes"]
+    out = tmp_path / "v.json"
+    res = CliRunner().invoke(main, ["verify", "--case", "f32_mass_drft", "--json", str(out)])
+    assert res.exit_code == 2 and not out.exists()
+    line = res.output.strip()
+    assert "\n" not in line and "--case" in line and "f32_mass_drift" in line

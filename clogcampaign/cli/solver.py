@@ -14,14 +14,21 @@ from .common import main, user_errors
 @main.command()
 @click.option("--quick", is_flag=True, help="Only the quick cases.")
 @click.option("--only", "group", type=click.Choice(["lbm", "dem", "coupled", "stability"]), default=None)
+@click.option("--case", "names", multiple=True, metavar="NAME",
+              help="Only the case of this name (repeat), e.g. f32_mass_drift; with --only or "
+                   "--quick, the case must also be in that selection.")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
               help="Also draw the verification plots (e.g. figure 5 trajectories) into DIR.")
 @user_errors
-def verify(quick, group, json_path, plots_dir):
+def verify(quick, group, names, json_path, plots_dir):
     """Run the verification cases; print case, value, reference, tolerance, pass."""
-    from solver.verification import run_cases
-    records = run_cases(group, quick=quick)
+    from solver.verification import case_names, run_cases
+    unknown = [n for n in names if n not in case_names()]
+    if unknown:
+        raise CampaignError("--case", f"no verification case {unknown[0]!r}; allowed: "
+                            + ", ".join(case_names()))
+    records = run_cases(group, quick=quick, names=set(names))
     if not records:
         raise CampaignError("--only", f"no verification cases registered for {group or 'any group'}")
     w = max(len(r.name) for r in records)

@@ -5,7 +5,7 @@ returning a :class:`Record`. Modules register their cases with :func:`register`;
 runs them through :func:`run_cases`. The solver does no I/O: printing and JSON writing are the
 CLI's job.
 """
-from .registry import Record, register, cases, run_cases, GROUPS  # noqa: F401
+from .registry import Record, register, cases, case_names, run_cases, GROUPS  # noqa: F401
 
 # Case modules register themselves on import. A group whose module is not present yet is skipped.
 import importlib as _importlib

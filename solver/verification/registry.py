@@ -68,15 +68,22 @@ def register(group: str, quick: bool = True):
     return deco
 
 
-def cases(group: str | None = None, quick: bool = False) -> list[_Case]:
-    """Registered cases, filtered by group and (if ``quick``) to the quick ones."""
-    return [c for c in _CASES if (group is None or c.group == group) and (c.quick or not quick)]
+def cases(group: str | None = None, quick: bool = False, names=None) -> list[_Case]:
+    """Registered cases, filtered by group, (if ``quick``) to the quick ones and (if ``names``)
+    to the case functions of those names."""
+    return [c for c in _CASES if (group is None or c.group == group) and (c.quick or not quick)
+            and (not names or c.func.__name__ in names)]
 
 
-def run_cases(group: str | None = None, quick: bool = False) -> list[Record]:
-    """Run the selected cases and return their records (flattened)."""
+def case_names() -> list[str]:
+    """The names of every registered case function, in registration order."""
+    return [c.func.__name__ for c in _CASES]
+
+
+def run_cases(group: str | None = None, quick: bool = False, names=None) -> list[Record]:
+    """Run the selected cases (:func:`cases`) and return their records (flattened)."""
     out: list[Record] = []
-    for c in cases(group, quick):
+    for c in cases(group, quick, names):
         r = c.func()
         out.extend(r if isinstance(r, list) else [r])
     return out
