@@ -122,3 +122,20 @@ def test_unsupported_objects_rejected():
         dumps({"s": {1, 2}})
     with pytest.raises(TypeError):
         dumps({1: 2})
+
+
+def test_scene_identity_is_its_repr_less_late_fields_at_their_neutral_value(monkeypatch):
+    """A checkpoint names its scene by Scene.identity(): a field added later, at the value that
+    leaves a trial as it was, must not change it, or checkpoints written before it would not
+    resume."""
+    import dataclasses
+    from solver.trial import scene as sc
+    s = sc.Scene(w_d=1.8, phi=0.1, St=0.3, resolution=6, h_d=3.0, l_d=6.0, ridge_count=1)
+    assert s.identity() == repr(s)
+    monkeypatch.setitem(sc.LATE_FIELDS, "mapping", "linear")
+    monkeypatch.setitem(sc.LATE_FIELDS, "apply_torque", True)      # not at that value: kept
+    want = repr(s).replace("mapping='linear', ", "")
+    assert "mapping=" not in s.identity() and s.identity() == want
+    assert "apply_torque=False" in s.identity()
+    other = dataclasses.replace(s, mapping="exact")
+    assert "mapping='exact'" in other.identity()

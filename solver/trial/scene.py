@@ -35,6 +35,13 @@ def poiseuille_profile(x, width: float, v_mean: float):
 # ---------------------------------------------------------------------------------------------
 # Scene
 # ---------------------------------------------------------------------------------------------
+#: Scene fields added after trials had been checkpointed, each with the value that leaves a trial
+#: as it was: at that value a field stays out of :meth:`Scene.identity`, so a checkpoint written
+#: before the field existed still resumes (the campaign side's counterpart for trial identities is
+#: ``clogcampaign.expand.LATE_SCENE_KEYS``).
+LATE_FIELDS: dict = {}
+
+
 @dataclass(frozen=True)
 class Scene:
     """One grid point + scene block + solver options. Defaults: the paper's reference scene
@@ -221,6 +228,13 @@ class Scene:
 
     def units(self) -> LatticeUnits:
         return LatticeUnits(self.derived["dx_si"], self.derived["dt_si"], self.rho_f)
+
+    def identity(self) -> str:
+        """The scene as a checkpoint names it: the dataclass repr, less the :data:`LATE_FIELDS`
+        at their neutral values (so it equals the repr a checkpoint from before them stored)."""
+        parts = [f"{f.name}={getattr(self, f.name)!r}" for f in dataclasses.fields(self)
+                 if f.repr and not (f.name in LATE_FIELDS and getattr(self, f.name) == LATE_FIELDS[f.name])]
+        return f"{type(self).__qualname__}({', '.join(parts)})"
 
     def as_dict(self) -> dict:
         """Plain fields (JSON-ready), derived values excluded."""
