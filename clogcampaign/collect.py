@@ -27,6 +27,12 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
     "n_sub": ("i4", -1, "1", "DEM sub-steps per LBM step"),
     "arch_n": ("i4", -1, "1", "particles in the arch at clog (shortest wall-to-wall contact chain "
                               "of stationary particles); 0 none found, -1 not clogged or not recorded"),
+    "arches_formed": ("i4", -1, "1", "spanning arches of stationary particles seen to form during "
+                                     "the trial (the arch timeline); -1 not recorded"),
+    "arches_broken": ("i4", -1, "1", "of those, arches seen to break; -1 not recorded"),
+    "arches_broke_at_coulomb_limit": ("i4", -1, "1", "broken arches whose chain had a contact at "
+                                                     "the Coulomb limit when last seen; -1 not recorded"),
+    "arch_lifetime_D_median": ("f8", math.nan, "1", "median lifetime of the broken arches (D)"),
 }
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),
            "exits": ("ts_exits", "1", "cumulative particle exits"),

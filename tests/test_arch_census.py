@@ -71,3 +71,7 @@ def test_clogged_trial_record_carries_the_arch():
     # aperture w − a < d: the first particle wedges between the two ridge tips on its own
     assert rec["arch_n"] >= 1 and rec["arch"]["set_size"] >= rec["arch_n"]
     assert math.isfinite(rec["arch"]["z_d"])
+    # the arch timeline saw the wedge form and still standing at the end
+    tl = rec["arches"]
+    assert tl["observations"] >= 1 and tl["formed"] >= 1 and tl["open_at_end"] >= 1
+    assert tl["formed"] == tl["broken"] + tl["open_at_end"] == len(tl["arches"])

@@ -108,37 +108,57 @@ def _shortest_chain(adj, members, lo, up):
     return []
 
 
+def stationary(velocity, v_ref: float, v_frac: float = V_FRAC) -> np.ndarray:
+    """Indices of the particles slower than ``v_frac`` · ``v_ref`` (the clog criterion's rule)."""
+    vel = np.asarray(velocity, dtype=np.float64).reshape(-1, 3)
+    return np.flatnonzero(np.sqrt((vel * vel).sum(1)) < v_frac * v_ref)
+
+
+def spanning_arches(pos, radius: float, *, x_lo: float, x_hi: float, h: float, boxes,
+                    gap_tol_d: float = GAP_TOL_D) -> list[dict]:
+    """Every connected set of the particles at ``pos`` (already the stationary ones) that touches
+    both walls (module docstring, steps 2–3), upstream to downstream: ``{"chain": indices into
+    ``pos`` of its shortest wall-to-wall chain, "members": indices of the set, "z_front": the
+    largest z of its wall-touching particles (m)}``."""
+    p = np.asarray(pos, dtype=np.float64).reshape(-1, 3)
+    if len(p) < 1:
+        return []
+    tol = gap_tol_d * 2.0 * radius
+    lo, up = _wall_touch(p, radius, x_lo, x_hi, boxes, h, tol)
+    adj = _contacts(p, radius, h, tol)
+    comp = _components(adj)
+    out = []
+    for c in np.unique(comp):
+        m = comp == c
+        if not (lo[m].any() and up[m].any()):
+            continue
+        members = np.flatnonzero(m)
+        out.append({"chain": _shortest_chain(adj, members, lo, up), "members": members,
+                    "z_front": float(p[m & (lo | up), 2].max())})
+    return sorted(out, key=lambda a: a["z_front"])
+
+
 def arch_census(pos, velocity, radius: float, *, x_lo: float, x_hi: float, h: float, boxes,
                 v_ref: float, gap_tol_d: float = GAP_TOL_D, v_frac: float = V_FRAC) -> dict:
     """The arch at the end of a clogged trial (module docstring). ``pos``, ``velocity``: (n, 3)
     SI of the particles present; ``radius`` R (m); ``x_lo``/``x_hi``: the recessed planes;
     ``h``: the spanwise period; ``boxes``: (n, 6) ridge boxes (m); ``v_ref``: ⟨v⟩ (m s⁻¹)."""
     pos = np.asarray(pos, dtype=np.float64).reshape(-1, 3)
-    vel = np.asarray(velocity, dtype=np.float64).reshape(-1, 3)
     d = 2.0 * radius
-    still = np.flatnonzero(np.sqrt((vel * vel).sum(1)) < v_frac * v_ref)
+    still = stationary(velocity, v_ref, v_frac)
     out = {"n": 0, "z_d": float("nan"), "x_span_d": [float("nan"), float("nan")], "set_size": 0,
            "n_spanning_sets": 0, "n_stationary": int(len(still)), "gap_tol_d": gap_tol_d,
            "v_frac": v_frac}
-    if len(still) < 1:
-        return out
     p = pos[still]
-    tol = gap_tol_d * d
-    lo, up = _wall_touch(p, radius, x_lo, x_hi, boxes, h, tol)
-    adj = _contacts(p, radius, h, tol)
-    comp = _components(adj)
-    spanning = [c for c in np.unique(comp) if lo[comp == c].any() and up[comp == c].any()]
+    spanning = spanning_arches(p, radius, x_lo=x_lo, x_hi=x_hi, h=h, boxes=boxes,
+                               gap_tol_d=gap_tol_d)
     out["n_spanning_sets"] = len(spanning)
     if not spanning:
         return out
     # the most downstream spanning set: the largest z among its wall-touching particles
-    def z_front(c):
-        m = (comp == c) & (lo | up)
-        return float(p[m, 2].max())
-    c = max(spanning, key=z_front)
-    members = np.flatnonzero(comp == c)
-    chain = _shortest_chain(adj, members, lo, up)
+    a = max(spanning, key=lambda a: a["z_front"])
+    chain = a["chain"]
     out.update(n=len(chain), z_d=float(p[chain, 2].mean() / d),
                x_span_d=[float(p[chain, 0].min() / d), float(p[chain, 0].max() / d)],
-               set_size=int(len(members)))
+               set_size=int(len(a["members"])))
     return out

@@ -39,6 +39,7 @@ class TrialResult:
     seed: int
     provenance: dict
     arch: dict = field(default_factory=dict)   # solver.trial.arch census at clog ({} otherwise)
+    arches: dict = field(default_factory=dict)  # solver.trial.arch_track timeline summary
 
     @property
     def outcome(self) -> str:
@@ -67,5 +68,12 @@ class TrialResult:
             "injection": self.injection, "scene": self.scene, "seed": int(self.seed),
             "provenance": self.provenance,
             "arch_n": int(self.arch["n"]) if self.arch else -1, "arch": self.arch,
+            "arches": self.arches,
+            "arches_formed": int(self.arches["formed"]) if self.arches else -1,
+            "arches_broken": int(self.arches["broken"]) if self.arches else -1,
+            "arches_broke_at_coulomb_limit":
+                int(self.arches["broke_at_coulomb_limit"]) if self.arches else -1,
+            "arch_lifetime_D_median":
+                float(self.arches["lifetime_D_median"]) if self.arches else float("nan"),
         }
         return rec

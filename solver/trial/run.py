@@ -63,6 +63,7 @@ from solver.trial import health as _health
 from solver.trial.injection import InjectionRegion, inject, region_solid_fraction
 from solver.trial.progress import ClogCriterion, TrialProgress
 from solver.trial.arch import arch_census
+from solver.trial.arch_track import ARCH_EVERY_D, ArchTimeline, observe_arches
 from solver.dem import DEM, DEMParams, Geometry, make_state
 from solver.errors import ParameterError
 from solver.lbm.fluid import Fluid
@@ -98,6 +99,8 @@ class Trial:
         dx = u.dx_si
         self.R = 0.5 * der["d_si"]
         self.d = der["d_si"]
+        mat = scene.material()
+        self.law = (mat.y_eff, mat.g_eff, mat.friction)   # Y*, G*, μ for the arch timeline
         self.v_ref = der["v_mean_si"]
         dtype = np.float32 if scene.precision == "f32" else np.float64
         # fluid: body force G ẑ, Poiseuille start between the recessed planes
@@ -135,6 +138,8 @@ class Trial:
         steps_per_D = der["steps_per_D"]
         self.nominal_steps = int(math.ceil(der["lbm_steps_estimate"]))
         self.k_base = max(1, int(round(scene.inject_every_d * steps_per_D)))
+        # by steps, not by D̄: D̄ stands still while the suspension is arrested
+        self.arch_every_steps = max(1, int(round(ARCH_EVERY_D * steps_per_D)))
         self.sample_max_steps = max(1, self.nominal_steps // 100)
         # nominal steps + a clog window + one transit of the cell, times the factor
         self.max_steps = int(math.ceil(scene.max_steps_factor * (
@@ -150,6 +155,7 @@ class Trial:
         self.n_inject_calls = 0
         self.phi_after_sum = 0.0
         self.phi_samples = []
+        self.arches = ArchTimeline(self.d, self.region.h)
         self.stop_reason = ""
         self.t_stop = math.nan                # time D̄ first reached stop_D
         self.wall_before = 0.0
@@ -227,6 +233,13 @@ class Trial:
                       "n_particles": int(len(live)), "n_moving": p.n_moving, "v": p.v_mean,
                       "state": p.state, "phi_region": self.phi_samples[-1]})
 
+    def _observe_arches(self, s, live):
+        """The arch timeline's observation (solver.trial.arch_track), every ``arch_every_steps``
+        (ARCH_EVERY_D at the scene's ⟨v⟩) and at the end; it reads the state and changes nothing."""
+        observe_arches(self.arches, self.progress.D, s, live, self.R, v_ref=self.v_ref,
+                       v_frac=self.scene.v_stop_frac, x_lo=0.0, x_hi=self.x_hi, h=self.region.h,
+                       boxes=self.obstacles_si, y_eff=self.law[0], g_eff=self.law[1], mu=self.law[2])
+
     def _snapshot(self, fn):
         s, live = self._live()
         sysm = self.system
@@ -243,18 +256,19 @@ class Trial:
     # -- checkpoint -----------------------------------------------------------------------------
     def state_dict(self) -> dict:
         return {
-            "format": SOLVER_VERSION, "seed": self.seed, "scene": repr(self.scene),
+            "format": SOLVER_VERSION, "seed": self.seed, "scene": self.scene.identity(),
             "system": self.system.state_dict(), "rng": self.rng,
             "progress": self.progress.state_dict(), "mass0": self.mass0,
             "counters": {k: getattr(self, k) for k in (
                 "step_no", "next_inject", "k_inject", "next_D", "last_sample_step", "n_injected",
                 "n_saturated", "n_inject_calls", "phi_after_sum", "t_stop")},
             "phi_samples": np.array(self.phi_samples, dtype=np.float64),
+            "arches": self.arches.state_dict(),
             "wall_before": self.wall_before,
         }
 
     def load_state_dict(self, d: dict) -> None:
-        if d.get("format") != SOLVER_VERSION or d.get("seed") != self.seed or d.get("scene") != repr(self.scene):
+        if d.get("format") != SOLVER_VERSION or d.get("seed") != self.seed or d.get("scene") != self.scene.identity():
             raise ParameterError("checkpoint", "checkpoint belongs to another scene, seed or solver version")
         self.system.load_state_dict(d["system"])
         self.rng = d["rng"]
@@ -263,6 +277,8 @@ class Trial:
         for k, v in d["counters"].items():
             setattr(self, k, v)
         self.phi_samples = [float(x) for x in d["phi_samples"]]
+        if "arches" in d:           # a checkpoint from before the arch timeline starts it empty
+            self.arches.load_state_dict(d["arches"])
         self.wall_before = float(d["wall_before"])
 
     # -- the loop -------------------------------------------------------------------------------
@@ -295,6 +311,8 @@ class Trial:
                 live = np.flatnonzero(s.alive)
                 self._cheap_check(live)
                 p.step(sysm.t_si, dt, s.position[live, 2], s.velocity[live])
+                if self.step_no % self.arch_every_steps == 0:
+                    self._observe_arches(s, live)
                 if self.step_no % 256 == 0:
                     sysm.compact()
                 sample = p.D >= self.next_D or self.step_no - self.last_sample_step >= self.sample_max_steps
@@ -344,6 +362,8 @@ class Trial:
         der = self.scene.derived
         clogged = bool(rec["clogged"]) and status == "done"
         phi_mean = float(np.mean(self.phi_samples)) if self.phi_samples else math.nan
+        if status == "done" and self.step_no % self.arch_every_steps:
+            self._observe_arches(s, live)          # the state the trial ends in
         arch = {}
         if clogged:
             arch = arch_census(s.position[live], s.velocity[live], self.R, x_lo=0.0,
@@ -372,7 +392,7 @@ class Trial:
                         "apply_torque": self.scene.apply_torque, "mapping": self.scene.mapping,
                         "hydrodynamic_radius": self.scene.hydrodynamic_radius,
                         "radius_offset_lu": float(self.scene.radius_offset_lu)},
-            arch=arch,
+            arch=arch, arches=self.arches.summary(),
         )
 
 

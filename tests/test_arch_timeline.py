@@ -1,0 +1,76 @@
+"""The arch timeline (solver.trial.arch_track): matching arches across observations (formation,
+lifetime, break, the periodic y seam), the break cause from the Coulomb utilisation of the chain's
+contacts against its analytic value, and the checkpoint round trip."""
+import math
+
+import numpy as np
+import pytest
+
+from solver.dem.materials import Material
+from solver.dem.state import EMPTY, LOWER_PLANE
+from solver.trial.arch_track import ArchTimeline, SLIDING_U, coulomb_utilisation
+
+R = 0.5
+H = 6.0
+
+
+def _arch(z, y=3.0, n=2, u=0.5):
+    return {"z": z, "y": y, "n": n, "u": u}
+
+
+def test_arches_are_matched_formed_and_broken_with_their_cause():
+    tl = ArchTimeline(d=1.0, h=H)
+    tl.observe(0.0, [_arch(5.0)])
+    tl.observe(0.25, [_arch(5.1, u=1.0), _arch(10.0, y=0.1, n=3)])
+    tl.observe(0.50, [_arch(10.0, y=H - 0.1, n=3, u=0.2)])   # 5.1 broke; 10 across the y seam
+    tl.observe(0.75, [_arch(10.05, y=0.0, n=3, u=0.3), _arch(12.0, u=0.4)])
+    tl.observe(1.00, [_arch(12.0, u=0.4)])                     # 10 broke below the limit
+    s = tl.summary()
+    assert s["observations"] == 5 and s["max_spanning"] == 2
+    assert (s["formed"], s["broken"], s["open_at_end"]) == (3, 2, 1)
+    assert s["broke_at_coulomb_limit"] == 1 and s["broke_below_coulomb_limit"] == 1
+    assert s["lifetime_D_median"] == pytest.approx((0.5 + 0.75) / 2)
+    assert s["lifetime_D_max"] == pytest.approx(0.75)
+    first = s["arches"][0]
+    assert first["D_formed"] == 0.0 and first["D_broken"] == 0.5 and first["u_max"] == 1.0
+    assert [a["n"] for a in s["arches"]] == [2, 3, 2]
+    assert math.isnan(s["arches"][-1]["D_broken"])
+
+
+def test_an_arch_that_moves_more_than_the_match_distance_is_a_new_one():
+    tl = ArchTimeline(d=1.0, h=H)
+    tl.observe(0.0, [_arch(5.0)])
+    tl.observe(0.25, [_arch(5.6)])
+    s = tl.summary()
+    assert (s["formed"], s["broken"], s["open_at_end"]) == (2, 1, 1)
+
+
+def test_checkpoint_round_trip_continues_the_same_timeline():
+    a, b = ArchTimeline(1.0, H), ArchTimeline(1.0, H)
+    a.observe(0.0, [_arch(5.0)])
+    b.load_state_dict(a.state_dict())
+    for t in (a, b):
+        t.observe(0.25, [_arch(8.0)])
+    assert a.summary() == b.summary()
+
+
+def test_coulomb_utilisation_of_a_pair_and_a_wall_contact():
+    m = Material()
+    delta, xi = 1e-3, 2e-5
+    pos = np.array([[0.5 - 0.1, 3.0, 5.0], [0.5 - 0.1, 3.0, 5.0 + 2 * R - delta]])
+    part = np.full((2, 4), EMPTY, np.int64)
+    hx = np.zeros((2, 4, 3))
+    part[0, 0], hx[0, 0] = 1, [0.0, xi, 0.0]                  # pair contact, spring ξ
+    part[0, 1], hx[0, 1] = LOWER_PLANE, [0.0, 0.0, 3 * xi]     # wall contact, δ_w = 0.1
+    kw = dict(x_lo=0.0, x_hi=1.8, h=H, boxes=np.zeros((0, 6)), y_eff=m.y_eff, g_eff=m.g_eff)
+    pair = 6 * m.g_eff * xi / (m.friction * m.y_eff * delta)
+    wall = 6 * m.g_eff * 3 * xi / (m.friction * m.y_eff * 0.1)
+    u = coulomb_utilisation([0, 1], pos, part, hx, R, mu=m.friction, **kw)
+    assert u == pytest.approx(max(pair, wall), rel=1e-9)
+    # |F_t| = k_t|ξ| against μ k_n δ with the contact law's stiffnesses (solver.dem.contact)
+    sq = math.sqrt(0.5 * R * delta)
+    assert pair == pytest.approx(8 * m.g_eff * sq * xi / (m.friction * 4 / 3 * m.y_eff * sq * delta))
+    # a partner outside the chain does not count; a chain with no loaded contact gives NaN
+    assert math.isnan(coulomb_utilisation([0], pos, part[:, :1], hx[:, :1], R, mu=1.0, **kw))
+    assert coulomb_utilisation([0], pos, part, hx, R, mu=0.5, **kw) == pytest.approx(2 * wall)
+    assert SLIDING_U < 1.0
