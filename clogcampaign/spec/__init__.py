@@ -12,6 +12,7 @@ from .axes import (  # noqa: F401
     FIDELITIES,
     GROUP_AXES,
     HYDRODYNAMIC_RADII,
+    WALLS,
     KNOB_AXES,
     MODELS,
     in_range,

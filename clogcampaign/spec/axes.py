@@ -42,6 +42,9 @@ FIDELITIES = ("paper", "standard", "screening", "custom")
 #: ``scene.hydrodynamic_radius``: nominal (the paper's PSM sphere) or calibrated (mapped with
 #: R + ΔR from clogcampaign/data/hydrodynamic_radius.json; only with fidelity: custom).
 HYDRODYNAMIC_RADII = ("nominal", "calibrated")
+#: ``scene.walls``: bounce_back (the paper's halfway bounce-back, w and a on whole nodes) or
+#: subgrid (exact w and a, interpolated bounce-back; refused under fidelity: paper).
+WALLS = ("bounce_back", "subgrid")
 
 
 def _tiers() -> dict:

@@ -32,6 +32,7 @@ from solver.lbm.lattice import viscosity_from_tau
 from solver.lbm import kernels
 from solver.lbm.psm import b_from_eps
 from solver.lbm.flags import WALL, NEAR_WALL, PSM, ALL_SOLID
+from solver.lbm.subgrid import InterpolatedWalls
 
 MACH_MAX = 0.1
 
@@ -326,11 +327,15 @@ class Fluid:
     ``solid`` uint8 mask (None = no walls); ``dtype`` np.float64 or np.float32; ``rho0`` and
     ``u0`` (3-vector or (3, nx, ny, nz)) initial state (equilibrium); ``psm`` allocates the PSM
     fields; ``superposition`` selects the superposition solid operator instead of NEBB;
-    ``u_target`` (optional) a velocity scale checked against the Mach limit.
+    ``u_target`` (optional) a velocity scale checked against the Mach limit;
+    ``wall_fractions`` (optional) sub-grid walls: the (fluid node, direction, q) wall links of
+    :func:`solver.lbm.subgrid.wall_link_fractions` for ``solid``; links with q ≠ ½ then take
+    interpolated bounce-back (:mod:`solver.lbm.subgrid`) instead of halfway bounce-back.
     """
 
     def __init__(self, shape, tau, *, collision="trt", magic=3.0 / 16.0, body_force=0.0, solid=None,
-                 dtype=np.float64, rho0=1.0, u0=None, psm=False, superposition=False, u_target=None):
+                 dtype=np.float64, rho0=1.0, u0=None, psm=False, superposition=False, u_target=None,
+                 wall_fractions=None, wall_scheme="parabolic"):
         shape = tuple(int(s) for s in shape)
         if len(shape) != 3 or min(shape) < 3:
             raise ParameterError("shape", f"lattice {shape} smaller than the stencil (≥ 3 nodes per axis)")
@@ -372,6 +377,14 @@ class Fluid:
         self.psm_lines = np.zeros(0, dtype=np.int64)    # lines with the PSM flag (sorted or not)
         self._flags_dirty = True
         self._ghost_solid, self._ghost_fluid = wall_links(self.solid, self._stride)
+        #: interpolated bounce-back at the sub-grid wall links (None: halfway bounce-back only)
+        self.subgrid = None
+        if wall_fractions is not None:
+            if wall_scheme == "parabolic" and (collision != "bgk" or self.tau != 1.0):
+                raise ParameterError("walls", "subgrid walls need collision bgk with tau 1 (their "
+                                     f"weights are derived for it), got {collision} tau {self.tau:g}")
+            nodes, dirs, q = wall_fractions
+            self.subgrid = InterpolatedWalls(self.solid, nodes, dirs, q, self._stride, wall_scheme)
         #: False: update wall solid nodes like fluid (same fluid result; for timing the saving)
         self.skip_wall_nodes = True
         #: fluid runs of at most this many nodes between PSM runs go through the PSM update
@@ -461,6 +474,8 @@ class Fluid:
                 kern(*args)
             if self.parity == 1 and links:
                 kernels.ghost_copy(self._buf, self._ghost_fluid, self._ghost_solid)
+            if self.subgrid is not None:
+                self.subgrid.apply(self._buf, self.parity ^ 1)
             self.parity ^= 1
             self.time += 1
 

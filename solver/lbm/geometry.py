@@ -13,8 +13,14 @@ Array layout and frame (shared with the DEM and the coupling):
   the ridge length) or ``"triangular"`` (height falls linearly to 0 at the ridge ends, stair-cased
   on whole nodes).
 
-w, a, ridge length, h and l are rounded to whole nodes; the realised values are attributes
-(``w_lu``, ``a_lu``, ``ridge_len_lu``, ``w_d_effective``, ...). ``ridge_boxes`` lists the solid
+With ``walls="bounce_back"`` (default, the paper's) w, a, ridge length, h and l are rounded to
+whole nodes; the realised values are attributes (``w_lu``, ``a_lu``, ``ridge_len_lu``,
+``w_d_effective``, ...). With ``walls="subgrid"`` the wall planes and ridge faces sit exactly
+where w, a and the ridge length put them (``w_lu``, ``a_lu``, ``ridge_len_lu`` are then floats;
+h and l stay whole nodes, the periods of the lattice): the solid is the boxes ``solid_boxes``,
+nodes closer than :data:`solver.lbm.subgrid.PARABOLIC_MARGIN` to it are wall solid and the
+fluid takes interpolated bounce-back at the wall links (:meth:`TestCell.wall_fractions`,
+:mod:`solver.lbm.subgrid`); rectangular ridges only. ``ridge_boxes`` lists the solid
 ridge volume as axis-aligned boxes (xlo, xhi, ylo, yhi, zlo, zhi) in lattice units in the frame
 above, so the DEM can use exactly the solid the fluid sees.
 """
@@ -32,14 +38,25 @@ class TestCell:
     """Ridged test cell solid mask and its realised dimensions (lattice units unless ``_d``)."""
 
     resolution: int
-    w_lu: int
-    a_lu: int
-    ridge_len_lu: int
+    w_lu: int | float        # float with walls="subgrid" (exact), else whole nodes
+    a_lu: int | float
+    ridge_len_lu: int | float
     n_ridges: int
     profile: str
     origin_x: int
     solid: np.ndarray = field(repr=False)  # uint8 (nx, ny, nz), 1 = wall solid node
     ridge_boxes: np.ndarray = field(repr=False)  # (n, 6) float: xlo, xhi, ylo, yhi, zlo, zhi
+    walls: str = "bounce_back"
+    #: "subgrid": the whole solid (walls and ridges, with their periodic images) as closed boxes
+    solid_boxes: np.ndarray | None = field(default=None, repr=False)
+
+    def wall_fractions(self):
+        """The wall links (fluid node, direction, q) of the interpolated bounce-back
+        (:func:`solver.lbm.subgrid.wall_link_fractions`); None for halfway bounce-back walls."""
+        if self.walls != "subgrid":
+            return None
+        from solver.lbm import subgrid
+        return subgrid.wall_link_fractions(self.solid, self.origin_x, self.solid_boxes)
 
     @property
     def shape(self):
@@ -76,7 +93,8 @@ class TestCell:
 
     @property
     def upper_plane_x(self) -> float:
-        """x of the upper recessed wall plane, lattice units (lower plane is x = 0)."""
+        """x of the upper recessed wall plane, lattice units (lower plane is x = 0; exact with
+        sub-grid walls)."""
         return float(self.w_lu + self.a_lu)
 
     @property
@@ -91,8 +109,11 @@ def _check_resolution(N):
 
 def test_cell(w_d: float = 1.8, a_d: float = 0.1, n_ridges: int = 5, ridge_length_d: float = 1.0,
               profile: str = "rectangular", h_d: float = 15.0, l_d: float = 20.0,
-              resolution: int = 10) -> TestCell:
+              resolution: int = 10, walls: str = "bounce_back") -> TestCell:
     """Build the ridged test cell of docs/design.md §3 at d/δx = ``resolution``.
+
+    ``walls``: "bounce_back" (halfway bounce-back, dimensions on whole nodes) or "subgrid"
+    (exact dimensions, interpolated bounce-back; see the module docstring).
 
     w_d, a_d, ridge_length_d, h_d, l_d are in particle diameters. At the defaults and N = 10 the
     lattice is 21 × 150 × 200 (one solid layer on each side, ridges one node high).
@@ -103,6 +124,10 @@ def test_cell(w_d: float = 1.8, a_d: float = 0.1, n_ridges: int = 5, ridge_lengt
         raise ParameterError("ridge_profile", f"must be 'rectangular' or 'triangular', got {profile!r}")
     if not (a_d >= 0):
         raise ParameterError("a_d", f"ridge height must be ≥ 0, got {a_d}")
+    if walls == "subgrid":
+        return _subgrid_cell(w_d, a_d, n_ridges, ridge_length_d, profile, h_d, l_d, N)
+    if walls != "bounce_back":
+        raise ParameterError("walls", f"must be 'bounce_back' or 'subgrid', got {walls!r}")
     w_lu = int(round(w_d * N))
     a_lu = int(round(a_d * N))
     if w_lu < 3:
@@ -164,6 +189,45 @@ def test_cell(w_d: float = 1.8, a_d: float = 0.1, n_ridges: int = 5, ridge_lengt
     return TestCell(resolution=N, w_lu=w_lu, a_lu=a_lu, ridge_len_lu=rl, n_ridges=n_ridges,
                     profile=profile, origin_x=ox, solid=solid,
                     ridge_boxes=np.array(boxes, dtype=np.float64).reshape(-1, 6))
+
+
+def _subgrid_cell(w_d, a_d, n_ridges, ridge_length_d, profile, h_d, l_d, N) -> TestCell:
+    """The test cell with exact wall planes and ridge faces (``walls="subgrid"``)."""
+    from solver.lbm import subgrid
+    if profile != "rectangular":
+        raise ParameterError("walls", f"subgrid walls take rectangular ridges only, got ridge profile {profile!r}")
+    w, a = float(w_d) * N, float(a_d) * N
+    if w < 3.0:
+        raise ParameterError("w_d", f"channel width w/δx = {w:g} is smaller than the stencil (≥ 3)")
+    if w - a < 3.0:
+        raise ParameterError("w_d", f"aperture w − a = {w - a:g} δx is smaller than the stencil (≥ 3)")
+    ny, nz = int(round(h_d * N)), int(round(l_d * N))
+    if ny < 3 or nz < 3:
+        raise ParameterError("h_d" if ny < 3 else "l_d", "domain smaller than the stencil (≥ 3 nodes)")
+    n_ridges = int(n_ridges)
+    if n_ridges < 0:
+        raise ParameterError("n_ridges", f"must be ≥ 0, got {n_ridges}")
+    rl = float(ridge_length_d) * N if n_ridges > 0 else 0.0
+    if n_ridges > 0 and (rl < 1.0 or rl * n_ridges > nz):
+        raise ParameterError("ridge_length_d", f"ridge length {rl:g} δx does not fit {n_ridges} ridges in l = {nz} δx")
+    top = w + a
+    boxes = []
+    if n_ridges > 0 and a > 0:
+        pitch = nz / n_ridges
+        for r in range(n_ridges):
+            zc = (r + 0.5) * pitch
+            boxes.append((0.0, a, 0.0, float(ny), zc - rl / 2.0, zc + rl / 2.0))
+            boxes.append((top - a, top, 0.0, float(ny), zc - rl / 2.0, zc + rl / 2.0))
+    ridge_boxes = np.array(boxes, dtype=np.float64).reshape(-1, 6)
+    big = 1e9
+    planes = np.array([(-big, 0.0, -big, big, -big, big), (top, big, -big, big, -big, big)])
+    solid_boxes = np.concatenate([planes, subgrid.periodic_boxes(ridge_boxes, ny, nz)])
+    ox = 1
+    nx = int(np.floor(top)) + 2          # top node centre ≥ top − ½: within the margin, solid
+    solid = subgrid.solid_mask((nx, ny, nz), ox, solid_boxes)
+    return TestCell(resolution=N, w_lu=w, a_lu=a, ridge_len_lu=rl, n_ridges=n_ridges,
+                    profile=profile, origin_x=ox, solid=solid, ridge_boxes=ridge_boxes,
+                    walls="subgrid", solid_boxes=solid_boxes)
 
 
 def flat_channel(width_lu: int, ny: int = 3, nz: int = 3) -> np.ndarray:

@@ -111,7 +111,8 @@ class Trial:
             u0[:, cell.solid.astype(bool)] = 0.0
         fluid = Fluid(cell.shape, scene.tau, collision=scene.collision,
                       body_force=(0.0, 0.0, der["G_lu"]), solid=cell.solid, dtype=dtype,
-                      psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0)
+                      psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0,
+                      wall_fractions=cell.wall_fractions())
         self.mass0 = None
         rb = cell.ridge_boxes
         boxes = np.stack([rb[:, [0, 2, 4]], rb[:, [1, 3, 5]]], axis=1) * dx if len(rb) else np.zeros((0, 2, 3))

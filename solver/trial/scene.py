@@ -75,6 +75,9 @@ class Scene:
     # (mapped with R + radius_offset_lu; ΔR from clogcampaign's committed table, docs/design.md)
     hydrodynamic_radius: str = "nominal"
     radius_offset_lu: float = 0.0
+    # walls: "bounce_back" (halfway, the paper's; w, a on whole nodes) or "subgrid" (exact w and a,
+    # interpolated bounce-back; BGK τ = 1 only, refused under the paper tier)
+    walls: str = "bounce_back"
     # solver options
     mapping: str = "linear"
     apply_torque: bool = False
@@ -115,6 +118,7 @@ class Scene:
             raise ParameterError("health_every", "must be ≥ 1")
         check_tau(self.tau)
         self._check_hydrodynamic_radius()
+        self._check_walls()
         tier = _fidelity.tier_of(self.resolution, self.collision, self.tau, self.precision)
         if self.hydrodynamic_radius == "calibrated":
             if self.fidelity in _fidelity.TIERS:
@@ -145,6 +149,18 @@ class Scene:
                     "h_d_effective": cell.h_d_effective, "l_d_effective": cell.l_d_effective,
                     "nx": cell.nx, "ny": cell.ny, "nz": cell.nz, "fluid_nodes": cell.fluid_nodes})
         object.__setattr__(self, "derived", der)
+
+    def _check_walls(self):
+        if self.walls not in ("bounce_back", "subgrid"):
+            raise ParameterError("walls", f"must be 'bounce_back' or 'subgrid', got {self.walls!r}")
+        if self.walls == "subgrid":
+            paper = _fidelity.tier_of(self.resolution, self.collision, self.tau, self.precision) == "paper"
+            if self.fidelity == "paper" or (self.fidelity is None and paper):
+                raise ParameterError("walls", "subgrid is refused under the paper tier (it keeps the "
+                                              "paper's bounce-back walls); allowed: bounce_back")
+            if self.collision != "bgk" or self.tau != 1.0:
+                raise ParameterError("walls", "subgrid needs collision bgk with tau 1, got "
+                                              f"{self.collision} tau {self.tau:g}; allowed: bounce_back")
 
     def _check_hydrodynamic_radius(self):
         if self.hydrodynamic_radius not in ("nominal", "calibrated"):
@@ -180,6 +196,7 @@ class Scene:
             tau=float(s.tau), collision=str(s.collision), precision=str(s.precision),
             stop_D=float(s.stop_D), fidelity=str(s.fidelity),
             hydrodynamic_radius=str(getattr(s, "hydrodynamic_radius", "nominal")),
+            walls=str(getattr(s, "walls", "bounce_back")),
             dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
             restitution=float(s.dem.restitution))
@@ -217,7 +234,8 @@ class Scene:
     def cell(self) -> _geometry.TestCell:
         return _geometry.test_cell(w_d=self.w_d, a_d=self.ridge_height_d, n_ridges=self.ridge_count,
                                    ridge_length_d=self.ridge_length_d, profile=self.ridge_profile,
-                                   h_d=self.h_d, l_d=self.l_d, resolution=int(self.resolution))
+                                   h_d=self.h_d, l_d=self.l_d, resolution=int(self.resolution),
+                                   walls=self.walls)
 
     def units(self) -> LatticeUnits:
         return LatticeUnits(self.derived["dx_si"], self.derived["dt_si"], self.rho_f)

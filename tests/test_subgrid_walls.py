@@ -1,0 +1,120 @@
+"""Sub-grid walls (interpolated bounce-back): plane Poiseuille at non-integer widths, the
+aperture of the ridged cell, mass, and the scene key's refusals.
+
+Measures (lattice units): the steady profile u_z at the fluid nodes against the analytic
+G x (W − x)/(2ν) at the same nodes — the largest deviation relative to the peak, and the flow
+rate Σ_nodes u_z against Σ_nodes of the analytic profile; the hydraulic width is the distance
+between the zeros of the parabola fitted through the lattice profile.
+"""
+import numpy as np
+import pytest
+
+from solver.errors import ParameterError
+from solver.lbm import subgrid
+from solver.lbm.fluid import Fluid
+from solver.lbm.geometry import test_cell as make_cell
+
+G = 1e-6
+NU = 1.0 / 6.0            # BGK τ = 1
+
+
+def _plates(W, ny=3, nz=3):
+    boxes = subgrid.periodic_boxes([(-1e9, 0.0, -1e9, 1e9, -1e9, 1e9),
+                                    (W, 1e9, -1e9, 1e9, -1e9, 1e9)], ny, nz)
+    shape = (int(np.floor(W)) + 2, ny, nz)
+    solid = subgrid.solid_mask(shape, 1, boxes)
+    return solid, subgrid.wall_link_fractions(solid, 1, boxes)
+
+
+def _steady(solid, wf, steps):
+    fl = Fluid(solid.shape, 1.0, collision="bgk", body_force=G, solid=solid, wall_fractions=wf)
+    m0 = fl.total_mass()
+    fl.step(steps)
+    return fl, m0
+
+
+def _profile_errors(W, steps_factor=12.0):
+    solid, wf = _plates(W)
+    fl, m0 = _steady(solid, wf, int(steps_factor * W * W))
+    _, u = fl.fields()
+    fluid = solid[:, 0, 0] == 0
+    x = (np.arange(solid.shape[0]) + 0.5 - 1)[fluid]
+    uz = u[2, :, 1, 1][fluid]
+    ua = G / (2 * NU) * x * (W - x)
+    roots = np.sort(np.roots(np.polyfit(x, uz, 2)).real)
+    return (np.abs(uz - ua).max() / ua.max(), uz.sum() / ua.sum() - 1.0, roots[1] - roots[0],
+            fl.total_mass() / m0 - 1.0)
+
+
+@pytest.mark.parametrize("W", [10.8, 13.5])
+def test_poiseuille_between_plates_at_non_integer_width_within_one_percent(W):
+    prof, flow, width, _ = _profile_errors(W)
+    assert prof < 0.01 and abs(flow) < 0.01
+    assert abs(width - W) < 0.05
+
+
+def test_bouzidi_linear_misses_one_percent_at_bgk_tau_one():
+    """The plain linear interpolation (Bouzidi) at q = 0.3 leaves a slip of > 1 % at BGK τ = 1:
+    the reason the production scheme has weights exact for the parabola."""
+    W = 10.8
+    boxes = subgrid.periodic_boxes([(-1e9, 0.0, -1e9, 1e9, -1e9, 1e9),
+                                    (W, 1e9, -1e9, 1e9, -1e9, 1e9)], 3, 3)
+    solid = subgrid.solid_mask((13, 3, 3), 1, boxes, "linear")
+    fl = Fluid(solid.shape, 1.0, collision="bgk", body_force=G, solid=solid,
+               wall_fractions=subgrid.wall_link_fractions(solid, 1, boxes), wall_scheme="linear")
+    fl.step(int(12 * W * W))
+    _, u = fl.fields()
+    fluid = solid[:, 0, 0] == 0
+    x = (np.arange(13) + 0.5 - 1)[fluid]
+    ua = G / (2 * NU) * x * (W - x)
+    assert u[2, :, 1, 1][fluid].sum() / ua.sum() - 1.0 > 0.01
+
+
+def test_subgrid_walls_conserve_mass():
+    """Total mass over a transient from rest and then in the steady state (relative drift)."""
+    solid, wf = _plates(10.8)
+    fl, m0 = _steady(solid, wf, 400)
+    m1 = fl.total_mass()
+    fl.step(400)
+    assert abs(m1 / m0 - 1.0) < 1e-6
+    assert abs(fl.total_mass() / m1 - 1.0) < 1e-9
+
+
+def test_ridged_cell_aperture_is_w_minus_a_at_screening_resolution():
+    """Ridges along the whole length: the flow sees plates at the ridge tops, a distance w − a
+    apart; at d/δx 6 (w/d 1.8, a/d 0.1) bounce-back realises 9 δx, sub-grid walls 10.2 δx."""
+    N, w_d, a_d = 6, 1.8, 0.1
+    cell = make_cell(w_d=w_d, a_d=a_d, n_ridges=1, ridge_length_d=0.5, h_d=0.5, l_d=0.5,
+                     resolution=N, walls="subgrid")
+    assert cell.w_d_effective == pytest.approx(w_d) and cell.a_d_effective == pytest.approx(a_d)
+    bb = make_cell(w_d=w_d, a_d=a_d, n_ridges=1, ridge_length_d=0.5, h_d=0.5, l_d=0.5,
+                   resolution=N)
+    assert bb.w_lu - bb.a_lu == 10 or bb.w_lu - bb.a_lu == 9     # snapped to whole nodes
+    fl, _ = _steady(cell.solid, cell.wall_fractions(), int(12 * 10.2 ** 2))
+    _, u = fl.fields()
+    fluid = cell.solid[:, 1, 1] == 0
+    x = (np.arange(cell.nx) + 0.5 - 1)[fluid]
+    roots = np.sort(np.roots(np.polyfit(x, u[2, :, 1, 1][fluid], 2)).real)
+    assert abs((roots[1] - roots[0]) - (w_d - a_d) * N) < 0.05
+    assert roots[0] == pytest.approx(a_d * N, abs=0.05)
+
+
+def test_scene_subgrid_realises_w_and_a_exactly_and_paper_refuses_it():
+    from solver.trial.scene import Scene
+    s = Scene(resolution=6, fidelity="screening", walls="subgrid")
+    assert s.derived["w_d_effective"] == pytest.approx(1.8)
+    assert s.derived["a_d_effective"] == pytest.approx(0.1)
+    assert Scene(resolution=6, fidelity="screening").derived["a_d_effective"] == pytest.approx(1 / 6)
+    with pytest.raises(ParameterError, match="walls"):
+        Scene(walls="subgrid")
+    with pytest.raises(ParameterError, match="walls"):
+        Scene(resolution=6, walls="bouzidi")
+    with pytest.raises(ParameterError, match="walls"):
+        Scene(resolution=6, collision="trt", tau=0.8, walls="subgrid")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("W", [7.3, 10.2, 10.8, 13.5, 20.6])
+def test_poiseuille_sub_grid_walls_long_horizon(W):
+    prof, flow, width, dm = _profile_errors(W, steps_factor=60.0)
+    assert prof < 1e-4 and abs(flow) < 1e-4 and abs(width - W) < 0.01 and abs(dm) < 1e-5
