@@ -118,3 +118,36 @@ def test_scene_subgrid_realises_w_and_a_exactly_and_paper_refuses_it():
 def test_poiseuille_sub_grid_walls_long_horizon(W):
     prof, flow, width, dm = _profile_errors(W, steps_factor=60.0)
     assert prof < 1e-4 and abs(flow) < 1e-4 and abs(width - W) < 0.01 and abs(dm) < 1e-5
+
+
+_CAMPAIGN = """name: sg
+seed: 1
+trials: 1
+scene:
+{scene}grid:
+  phi: 0.2
+"""
+
+
+def _plan(tmp_path, scene):
+    from click.testing import CliRunner
+    from clogcampaign.cli import main
+    f = tmp_path / "c.yaml"
+    f.write_text(_CAMPAIGN.format(scene=scene))
+    return CliRunner().invoke(main, ["plan", str(f)])
+
+
+def test_subgrid_walls_under_the_paper_tier_are_refused_in_one_line(tmp_path):
+    r = _plan(tmp_path, "  walls: subgrid\n")
+    assert r.exit_code == 2
+    msg = r.output.strip()
+    assert "\n" not in msg and "scene.walls" in msg and "bounce_back" in msg, msg
+    assert not (tmp_path / "runs").exists()
+    r = _plan(tmp_path, "  fidelity: screening\n  walls: bouzidi\n")
+    assert r.exit_code == 2 and "scene.walls" in r.output and "subgrid" in r.output, r.output
+
+
+def test_screening_plan_with_subgrid_walls_reports_exact_w_and_a(tmp_path):
+    r = _plan(tmp_path, "  fidelity: screening\n  walls: subgrid\n")
+    assert r.exit_code == 0, r.output
+    assert "0.1667" not in r.output and "1.833" not in r.output, r.output

@@ -1,26 +1,43 @@
-"""Sub-grid walls: interpolated bounce-back (Bouzidi, Firdaouss & Lallemand 2001, linear scheme).
+"""Sub-grid walls: interpolated bounce-back with weights exact for plane Poiseuille at BGK τ = 1.
 
 Halfway bounce-back puts every wall halfway between a fluid node and a wall solid node, so a
 wall plane can only sit on a node boundary. Here the solid is a set of closed axis-aligned boxes
 in lattice coordinates (the frame of :mod:`solver.lbm.geometry`: node (i, j, k) centred at
-(i + ½ − o_x, j + ½, k + ½)); a node is wall solid when its centre lies in a box, and each wall
-link (fluid node x_f, direction c_i with x_f + c_i solid) carries the fraction q ∈ (0, 1] of the
-link at which the ray x_f + t c_i first enters a box (exact slab intersection).
+(i + ½ − o_x, j + ½, k + ½)). Each wall link (fluid node x_f, direction c_i with x_f + c_i wall
+solid) carries the fraction q of the link at which the ray x_f + t c_i first enters a box
+(exact slab intersection). After each time step the population that came back from the wall,
+f_ī(x_f) (halfway bounce-back gave it f*_i(x_f), post-collision, of the step before), is
+replaced by a weighted sum of post-collision populations that are all still in the lattice
+after streaming: A = f*_i(x_f) (the bounced value), B = f*_i(x_f − c_i) (now f_i(x_f)) and
+D = f*_ī(x_f) (now f_ī(x_f − c_i)).
 
-After each time step the population that came back from the wall, f_ī(x_f) (halfway
-bounce-back gave it f*_i(x_f) of the step before), is replaced by the linear interpolation
+Scheme "parabolic" (production). At BGK τ = 1 the post-collision population is the equilibrium
+plus the Guo source, so the steady plane Poiseuille flow u(s) along a link is reproduced exactly
+when the returned population equals the bulk value f*_ī at x_f + c_i of the parabola continued
+into the wall. With κ_A A + κ_B B + κ_D D (Σκ = 1, P = κ_A − κ_D, R = κ_B) that holds for every
+wall shear and body force iff
 
-* q < ½:  f_ī(x_f) = 2q f*_i(x_f) + (1 − 2q) f*_i(x_f − c_i)
-* q ≥ ½:  f_ī(x_f) = f*_i(x_f)/(2q) + (1 − 1/(2q)) f*_ī(x_f)
+    P q + R (1 + q) = 1 − q,   3[P q² + R (1 + q)²] − (P + R)/2 = ½ − 3(1 − q)²,
 
-whose inputs are all still in the lattice after streaming: f*_i(x_f) is the bounced value itself,
-f*_i(x_f − c_i) has streamed to f_i(x_f) and f*_ī(x_f) to f_ī(x_f − c_i). Both are convex
-combinations (stable for every q). Links with q = ½ are left alone (that is halfway
-bounce-back); a link whose x_f − c_i is itself wall solid (a gap of one node) keeps halfway
-bounce-back too (counted in ``n_fallback``). What the interpolation adds to a link's population
-is taken from the rest population f_0 of the same node, so each node keeps the mass halfway
-bounce-back gives it (mass is conserved to round-off). The correction is a gather of a few values
-per link into a buffer and a scatter: O(links), no work on other nodes.
+i.e. R = (1 − 6q + 6q²)/(1 + 6q + 6q²), P = (1 − q − R(1 + q))/q. The weights are ≥ 0 for
+q ∈ [(3 + √3)/6, 3/2]; below that (q = ½: κ = 13/11, −1/11, −1/11) the scheme was measured
+unstable, so the wall mask makes a node wall solid when its centre lies closer than
+:data:`PARABOLIC_MARGIN` = (3 + √3)/6 ≈ 0.79 to the solid, which puts every link at
+q ∈ [0.79, 1.79). Links along an axis (no momentum tangential to the face they cross) and links
+with q > 3/2 (ridge corners) take the linear interpolation's q ≥ ½ branch,
+f*_i(x_f)/(2q) + (1 − 1/(2q)) f*_ī(x_f), convex. It is derived for BGK τ = 1 only (the Fluid
+refuses it otherwise).
+
+Schemes "linear" and "quadratic" (Bouzidi, Firdaouss & Lallemand 2001; wall mask: centre in the
+solid, q ∈ (0, 1]) are kept for comparison: at BGK τ = 1 they leave a q-dependent slip of the
+order of halfway bounce-back's (≈ 1.4 % of the flow rate at W = 10.8 δx, measured).
+
+A link whose x_f − c_i is itself wall solid (a gap of one node), or whose ray misses the boxes
+(grazing a corner of the grown mask), keeps halfway bounce-back (counted in ``n_fallback``).
+What the interpolation adds to a link's population is taken from the rest population f_0 of the
+same node, so each node keeps the mass halfway bounce-back gives it (mass is conserved to
+round-off). The correction is a gather of a few values per link into a buffer and a scatter:
+O(links), no work on other nodes.
 
 Slot of population j of node x in the AA layout (:mod:`solver.lbm.kernels`): after an odd step
 (parity 0) ``A_j[x]``; after an even step (parity 1) ``A_j̄[x − c_j]``, or ``A_j[x]`` when x − c_j is
