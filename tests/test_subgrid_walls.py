@@ -151,3 +151,18 @@ def test_screening_plan_with_subgrid_walls_reports_exact_w_and_a(tmp_path):
     r = _plan(tmp_path, "  fidelity: screening\n  walls: subgrid\n")
     assert r.exit_code == 0, r.output
     assert "0.1667" not in r.output and "1.833" not in r.output, r.output
+
+
+def test_subgrid_trial_runs_on_a_small_box():
+    """A coupled trial with sub-grid walls (d/δx 6 small cell, the golden scene's physics, D̄ 3)
+    runs to its stop, conserves the fluid's mass to round-off and records the option."""
+    from solver.trial.run import Scene, Trial
+    sc = Scene(w_d=1.8, phi=0.3, St=0.3, Ad_w=4.0, Ad_p=1.0, resolution=6, h_d=3.0, l_d=6.0,
+               ridge_count=1, stop_D=3.0, walls="subgrid", fidelity="screening")
+    tr = Trial(sc, 7)
+    m0 = tr.system.fluid.total_mass()
+    res = tr.run()
+    assert res.status == "done", res.failure_reason
+    assert res.provenance["walls"] == "subgrid" and res.n_injected > 0
+    assert tr.cell.upper_plane_x == pytest.approx(1.9 * 6)
+    assert abs(tr.system.fluid.total_mass() / m0 - 1.0) < 1e-9

@@ -12,6 +12,8 @@ Modules (one concept each):
 * :mod:`~solver.lbm.flags` — the per-line flag bits the kernels branch on;
 * :mod:`~solver.lbm.psm` — solid fraction ε of spheres and the B(ε, τ) weighting;
 * :mod:`~solver.lbm.geometry` — the ridged test cell (and flat channel) solid masks;
+* :mod:`~solver.lbm.subgrid` — sub-grid walls: wall links with their fraction q and the
+  interpolated bounce-back applied after each step;
 * :mod:`~solver.lbm.fluid` — :class:`~solver.lbm.fluid.Fluid`, the state and time step;
 * :mod:`~solver.lbm.bench` — :func:`~solver.lbm.bench.run_benchmark`.
 

@@ -372,7 +372,8 @@ class Trial:
                         "pressure_force": self.scene.pressure_force,
                         "apply_torque": self.scene.apply_torque, "mapping": self.scene.mapping,
                         "hydrodynamic_radius": self.scene.hydrodynamic_radius,
-                        "radius_offset_lu": float(self.scene.radius_offset_lu)},
+                        "radius_offset_lu": float(self.scene.radius_offset_lu),
+                        "walls": self.scene.walls},
             arch=arch,
         )
 
