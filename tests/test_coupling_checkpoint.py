@@ -131,6 +131,10 @@ def test_scene_identity_is_its_repr_less_late_fields_at_their_neutral_value(monk
     import dataclasses
     from solver.trial import scene as sc
     s = sc.Scene(w_d=1.8, phi=0.1, St=0.3, resolution=6, h_d=3.0, l_d=6.0, ridge_count=1)
+    # the real table: walls came after checkpoints existed; at bounce_back it is left out
+    assert "walls=" not in s.identity()
+    assert "walls='subgrid'" in dataclasses.replace(s, walls="subgrid", collision="bgk").identity()
+    monkeypatch.setattr(sc, "LATE_FIELDS", {})
     assert s.identity() == repr(s)
     monkeypatch.setitem(sc.LATE_FIELDS, "mapping", "linear")
     monkeypatch.setitem(sc.LATE_FIELDS, "apply_torque", True)      # not at that value: kept

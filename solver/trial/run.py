@@ -114,7 +114,8 @@ class Trial:
             u0[:, cell.solid.astype(bool)] = 0.0
         fluid = Fluid(cell.shape, scene.tau, collision=scene.collision,
                       body_force=(0.0, 0.0, der["G_lu"]), solid=cell.solid, dtype=dtype,
-                      psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0)
+                      psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0,
+                      wall_fractions=cell.wall_fractions())
         self.mass0 = None
         rb = cell.ridge_boxes
         boxes = np.stack([rb[:, [0, 2, 4]], rb[:, [1, 3, 5]]], axis=1) * dx if len(rb) else np.zeros((0, 2, 3))
@@ -391,7 +392,8 @@ class Trial:
                         "pressure_force": self.scene.pressure_force,
                         "apply_torque": self.scene.apply_torque, "mapping": self.scene.mapping,
                         "hydrodynamic_radius": self.scene.hydrodynamic_radius,
-                        "radius_offset_lu": float(self.scene.radius_offset_lu)},
+                        "radius_offset_lu": float(self.scene.radius_offset_lu),
+                        "walls": self.scene.walls},
             arch=arch, arches=self.arches.summary(),
         )
 
