@@ -57,7 +57,9 @@ def fidelity_attrs(spec: CampaignSpec, budget_path: Path | None = None) -> dict:
         return {"fidelity_budget": "not applicable (synthetic model)"}
     out = {"numerics_resolution": int(sc.resolution), "numerics_collision": str(sc.collision),
            "numerics_tau": float(sc.tau), "numerics_precision": str(sc.precision),
-           "numerics_hydrodynamic_radius": str(sc.hydrodynamic_radius)}
+           "numerics_hydrodynamic_radius": str(sc.hydrodynamic_radius),
+           "numerics_psm_weighting": str(sc.psm_weighting),
+           "numerics_solid_operator": str(sc.solid_operator)}
     if sc.hydrodynamic_radius == "calibrated" and spec.model != "synthetic-logistic":
         from .hydro_radius import radius_offset
         out["numerics_radius_offset_lu"] = radius_offset(sc.resolution, sc.collision, sc.tau)

@@ -65,7 +65,7 @@ def points(spec: CampaignSpec) -> list[Point]:
 #: Scene keys added after campaigns were first stored, with their defaults. A key at its default
 #: is left out of the trial identity, so the identities and seeds of stored campaigns (committed
 #: records under records/) stay what they were; a key set to anything else enters the identity.
-LATE_SCENE_KEYS = {"hydrodynamic_radius": "nominal"}
+LATE_SCENE_KEYS = {"hydrodynamic_radius": "nominal", "psm_weighting": "B2", "solid_operator": "nebb"}
 
 
 def scene_identity(spec: CampaignSpec) -> dict:

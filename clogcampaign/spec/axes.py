@@ -43,6 +43,11 @@ FIDELITIES = ("paper", "standard", "screening", "custom")
 #: R + ΔR from clogcampaign/data/hydrodynamic_radius.json; only with fidelity: custom).
 HYDRODYNAMIC_RADII = ("nominal", "calibrated")
 
+#: ``scene.psm_weighting`` and ``scene.solid_operator``: the PSM variant (the paper's B2 + nebb, or
+#: B1 weighting B = ε, or the SC3 solid operator; only with fidelity: custom).
+PSM_WEIGHTINGS = ("B2", "B1")
+SOLID_OPERATORS = ("nebb", "sc3")
+
 
 def _tiers() -> dict:
     from solver.fidelity import TIERS

@@ -13,7 +13,7 @@ from solver.dem.materials import Material as _Material
 from solver.dlvo import DLVOConstants as _DLVOConstants
 from solver.errors import ParameterError as _ParameterError
 from solver.trial.run import Scene as _Scene
-from .axes import AXES, FIDELITIES, HYDRODYNAMIC_RADII, MODELS, _tiers
+from .axes import AXES, FIDELITIES, HYDRODYNAMIC_RADII, MODELS, PSM_WEIGHTINGS, SOLID_OPERATORS, _tiers
 
 
 class _Strict(BaseModel):
@@ -90,6 +90,8 @@ class SceneSpec(_Strict):
     stop_D: float = Field(_Scene.stop_D, gt=0, description="stop distance D̄ (3.1)")
     fidelity: Literal[FIDELITIES] = "paper"  # type: ignore[valid-type]
     hydrodynamic_radius: Literal[HYDRODYNAMIC_RADII] = _Scene.hydrodynamic_radius  # type: ignore[valid-type]
+    psm_weighting: Literal[PSM_WEIGHTINGS] = _Scene.psm_weighting  # type: ignore[valid-type]
+    solid_operator: Literal[SOLID_OPERATORS] = _Scene.solid_operator  # type: ignore[valid-type]
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 
@@ -122,6 +124,13 @@ class SceneSpec(_Strict):
                 "calibrated is refused under fidelity: {tier} (a named tier keeps the nominal "
                 "PSM radius, the paper's method); use fidelity: custom",
                 {"field": "hydrodynamic_radius", "tier": self.fidelity})
+        for k, paper in (("psm_weighting", "B2"), ("solid_operator", "nebb")):
+            if getattr(self, k) != paper and self.fidelity in _tiers():
+                raise PydanticCustomError(
+                    "psm_variant_tier",
+                    "{given} is refused under fidelity: {tier} (a named tier keeps the paper's "
+                    "PSM, B2 + nebb); use fidelity: custom",
+                    {"field": k, "given": getattr(self, k), "tier": self.fidelity})
         if self.collision == "bgk" and self.tau != 1.0:
             # BGK's wall location and viscosity-dependent error are tau dependent; docs/design.md
             # §4 uses TRT for tau != 1.

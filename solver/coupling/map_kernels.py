@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..lbm.psm import b_weight, eps_node, visit_radius
+from ..lbm.psm import eps_node, psm_weight, visit_radius
 
 __all__ = ["_gather_into", '_irange', '_wrap', '_segments', '_build', '_expand', '_near_flags', '_sum_eps', '_scatter_own', '_scatter_shared', '_scatter_all', '_gather', '_gather_clear', '_clear', '_clear_fields']
 
@@ -219,7 +219,7 @@ def _sum_eps(seg_ptr, seg_base, seg_k0, seg_len, seg_start, eps, nz, pz, near, e
 
 @njit(cache=True)
 def _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                 vel, omg, tau, eps_field, B, us, ns, cs, share):
+                 vel, omg, tau, weighting, eps_field, B, us, ns, cs, share):
     """Shares for every entry; B and u_s (plain stores) at the nodes a particle has to itself
     (share exactly 1). Such a node belongs to exactly one particle, so the order does not matter
     (serial on purpose, see ``_build``). Σε at a node is read from the workspace for ``near``
@@ -257,12 +257,12 @@ def _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, 
                     us[m * ns + cs] = uy0 - wx * q
                     us[m * ns + 2 * cs] = uz
                     ec = es if es < 1.0 else 1.0
-                    B[m] = b_weight(ec, tau)
+                    B[m] = psm_weight(ec, tau, weighting)
 
 
 @njit(cache=True)
 def _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                    vel, omg, tau, eps_field, B, us, ns, cs, share):
+                    vel, omg, tau, weighting, eps_field, B, us, ns, cs, share):
     """Serial pass over the shared entries (0 ≤ share < 1 at a node with Σε > 0; only ``near``
     particles have any): u_s += share·(v + ω × r), B = B(min(Σε, 1)) — the ε-weighted mean
     solid velocity."""
@@ -299,18 +299,18 @@ def _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, n
                 us[m * ns + cs] += sh * (vel[p, 1] + omg[p, 2] * rx - omg[p, 0] * rz)
                 us[m * ns + 2 * cs] += sh * (vel[p, 2] + omg[p, 0] * ry - omg[p, 1] * rx)
                 ec = es if es < 1.0 else 1.0
-                B[m] = b_weight(ec, tau)
+                B[m] = psm_weight(ec, tau, weighting)
 
 
 @njit(cache=True)
 def _scatter_all(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                 vel, omg, tau, eps_field, B, us, ns, cs, share):
+                 vel, omg, tau, weighting, eps_field, B, us, ns, cs, share):
     """Σε per node (near particles), then the single-owner nodes, then the shared ones."""
     _sum_eps(seg_ptr, seg_base, seg_k0, seg_len, seg_start, eps, nz, pz, near, eps_field)
     _scatter_own(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                 vel, omg, tau, eps_field, B, us, ns, cs, share)
+                 vel, omg, tau, weighting, eps_field, B, us, ns, cs, share)
     _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
-                    vel, omg, tau, eps_field, B, us, ns, cs, share)
+                    vel, omg, tau, weighting, eps_field, B, us, ns, cs, share)
 
 
 @njit(cache=True)

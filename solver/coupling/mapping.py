@@ -65,7 +65,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from ..lbm.psm import EPS_METHODS, visit_radius
+from ..lbm.psm import EPS_METHODS, visit_radius, weighting_code
 from .map_kernels import (  # noqa: F401  (the kernels, re-exported)
     _irange, _wrap, _segments, _build, _expand, _near_flags, _sum_eps,
     _scatter_own, _scatter_shared, _scatter_all, _gather, _gather_clear, _clear, _clear_fields)
@@ -249,18 +249,21 @@ def _segs(m: NodeMap):
 
 
 class Coupler:
-    """Dense-field side of the mapping for one grid and relaxation time ``tau``.
+    """Dense-field side of the mapping for one grid, relaxation time ``tau`` and PSM weighting
+    (``weighting`` "B2", the default, or "B1": :data:`solver.lbm.psm.WEIGHTINGS`).
 
     Holds the Σε workspace (flat, grid.size; zero except at nodes of ``near`` particles touched
     since the last :meth:`clear`). Dense arrays passed in (B, u_s, F_node) may be (nx, ny, nz[, 3]) with the
     component last, (3, nx, ny, nz) with it first, or their flat equivalents; C-contiguous.
     """
 
-    def __init__(self, grid: NodeGrid, tau: float):
+    def __init__(self, grid: NodeGrid, tau: float, weighting: str = "B2"):
         if not tau > 0.5:
             raise ParameterError("tau", f"must be > 0.5, got {tau}")
         self.grid = grid
         self.tau = float(tau)
+        self.weighting = weighting
+        self._weighting_code = weighting_code(weighting)
         self.eps_sum = np.zeros(grid.size)
         self._last = None          # the map of the last scatter (for solid_fraction)
 
@@ -278,7 +281,7 @@ class Coupler:
         Bf = _flat_scalar(B, self.grid, "B")
         usf, ns, cs = _flat_vector(u_s, self.grid, "u_s")
         _scatter_all(*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, nmap.near, vel, omg,
-                     self.tau, self.eps_sum, Bf, usf, ns, cs, nmap.share)
+                     self.tau, self._weighting_code, self.eps_sum, Bf, usf, ns, cs, nmap.share)
         self._last = nmap
 
     def gather(self, nmap: NodeMap, F_node) -> tuple[np.ndarray, np.ndarray]:

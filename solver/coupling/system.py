@@ -85,7 +85,7 @@ from solver.dem import DEM, DEMParams, Geometry, append_particles
 from solver.dem.state import EMPTY, ParticleState
 from solver.errors import ParameterError
 from solver.lbm.fluid import Fluid
-from solver.lbm.psm import b_from_eps
+from solver.lbm.psm import b_from_eps, weighting_code
 
 _PHASES = ("map", "lbm", "gather", "dem")
 
@@ -115,7 +115,7 @@ class CoupledSystem:
         self.dem = dem
         self.units = units
         self.grid = NodeGrid(nx, ny, nz, int(o_x), True)
-        self.coupler = Coupler(self.grid, fluid.tau)
+        self.coupler = Coupler(self.grid, fluid.tau, fluid.weighting)
         self.n_sub = int(n_sub)
         self.method = method
         self.exact_n_sub = int(exact_n_sub)
@@ -138,12 +138,14 @@ class CoupledSystem:
     @classmethod
     def periodic_box(cls, shape, units: LatticeUnits, state: ParticleState, *, tau: float = 1.0,
                      collision: str = "bgk", params: DEMParams | None = None, n_sub: int = 1,
-                     body_force_lu=0.0, dtype=np.float64, **kw) -> "CoupledSystem":
+                     body_force_lu=0.0, dtype=np.float64, solid_operator: str = "nebb",
+                     weighting: str = "B2", **kw) -> "CoupledSystem":
         """A wall-free periodic fluid box of ``shape`` nodes with the particles of ``state``
-        (SI, x from 0 to nx δx; see the module docstring for the DEM's box faces)."""
+        (SI, x from 0 to nx δx; see the module docstring for the DEM's box faces); the PSM
+        ``solid_operator`` and ``weighting`` as :class:`~solver.lbm.fluid.Fluid`'s."""
         nx, ny, nz = (int(s) for s in shape)
         fluid = Fluid((nx, ny, nz), tau, collision=collision, body_force=body_force_lu,
-                      dtype=dtype, psm=True)
+                      dtype=dtype, psm=True, solid_operator=solid_operator, weighting=weighting)
         dx = units.dx_si
         dem = DEM(state, params or DEMParams(), Geometry(nx * dx, ny * dx, nz * dx))
         return cls(fluid, dem, units, o_x=0, n_sub=n_sub, **kw)
@@ -222,10 +224,11 @@ class CoupledSystem:
         return self.coupler.solid_fraction()
 
     def psm_weight(self) -> np.ndarray:
-        """Dense B(ε, τ) the last LBM step used (nx, ny, nz), rebuilt from the last map's ε
-        (the fluid's own ``B`` is zeroed at the end of each step)."""
+        """Dense B(ε, τ) the last LBM step used (nx, ny, nz; the fluid's weighting), rebuilt from
+        the last map's ε (the fluid's own ``B`` is zeroed at the end of each step)."""
         out = np.zeros(self.grid.shape)
-        b_from_eps(self.coupler.solid_fraction(), self.fluid.tau, out)
+        b_from_eps(self.coupler.solid_fraction(), self.fluid.tau, out,
+                   weighting_code(self.fluid.weighting))
         return out
 
     # ------------------------------------------------------------------ time step

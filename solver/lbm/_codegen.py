@@ -1,7 +1,8 @@
 """Generator of the unrolled D3Q19 per-node functions and fused kernels.
 
 Run ``python -m solver.lbm._codegen`` to rewrite ``equilibrium.py``, ``collision.py``,
-``forcing.py``, ``psm_node.py`` and ``kernels.py``. The generated files are committed; edit this
+``forcing.py``, ``psm_node.py``, ``kernels.py`` and ``kernels_sc3.py`` (the same kernels with the
+SC3 PSM node). The generated files are committed; edit this
 generator, not them. Unrolling by hand (19 scalar variables, each population its own 3-D array) is
 what lets LLVM vectorise the inner z loop; a 4-D array or a loop over a tuple index does not.
 """
@@ -28,6 +29,7 @@ def render() -> dict[str, str]:
         "forcing.py": gen_forcing(),
         "psm_node.py": gen_psm_node(),
         "kernels.py": gen_kernels(),
+        "kernels_sc3.py": gen_kernels("sc3"),
     }
     for name, text in files.items():
         # FMA contraction and reassociation (Numba's default forbids contracting a*b + c)

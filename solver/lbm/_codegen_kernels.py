@@ -76,7 +76,38 @@ def _blocked_psm(ind, load_expr, store_expr, kexpr):
     return "\n".join(out)
 
 
-def gen_kernels():
+#: the solid operators with their own generated kernel module: {name: (module, node function)}
+OPERATOR_KERNELS = {"nebb": ("kernels.py", "psm_trt_guo_post"),
+                    "sc3": ("kernels_sc3.py", "psm_sc3_trt_guo_post")}
+
+
+def gen_kernels(operator: str = "nebb"):
+    """The kernel module's source for the solid ``operator`` of :data:`OPERATOR_KERNELS`:
+    "nebb" (``kernels.py``: NEBB, or superposition by the kernels' ``superpose`` argument) or
+    "sc3" (``kernels_sc3.py``: the same kernels with the SC3 PSM node; ``superpose`` ignored)."""
+    src = _gen_kernels()
+    if operator == "nebb":
+        return src
+    if operator != "sc3":
+        raise ValueError(f"operator must be one of {', '.join(OPERATOR_KERNELS)}, got {operator!r}")
+    edits = [
+        ("from solver.lbm.cpu import moments, trt_guo_post, psm_trt_guo_post",
+         "from solver.lbm.cpu import moments, trt_guo_post, psm_sc3_trt_guo_post"),
+        ('"""Fused stream–collide kernels (AA pattern, in place) for D3Q19 with Guo forcing and PSM.\n',
+         '"""Fused stream–collide kernels (AA pattern, in place) for D3Q19 with Guo forcing and PSM,\n'
+         'the PSM node with the SC3 solid operator (:func:`solver.lbm.psm_node.psm_sc3`; the\n'
+         'kernels\' ``superpose`` argument is ignored). Otherwise the kernels of :mod:`solver.lbm.kernels`.\n'),
+        ("    k_superpose = one if superpose else one - one\n"
+         "    return psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz, k_superpose)",
+         "    return psm_sc3_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz)"),
+    ]
+    for a, b in edits:
+        assert src.count(a) == 1, a
+        src = src.replace(a, b)
+    return src
+
+
+def _gen_kernels():
     L = []
     add = L.append
     add(HEADER + '''"""Fused stream–collide kernels (AA pattern, in place) for D3Q19 with Guo forcing and PSM.

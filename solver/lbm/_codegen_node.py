@@ -251,11 +251,15 @@ def gen_psm_node():
         z.append(f"    {name} = (b + b) * {name}")
     z.append("    return " + _tuple([f"q{i}" for i in range(Q)] + ["-mx", "-my", "-mz"]))
     z = _typed(z, "rho")
+    o3, z3 = _gen_sc3()
     return HEADER + '''"""PSM solid operators at one node (Noble & Torczynski 1998, Intl J. Mod. Phys. C 9, 1189).
 
 NEBB (non-equilibrium bounce-back): Ω^s_i = f_ī − f^eq_ī(ρ, u) + f^eq_i(ρ, u_s) − f_i.
 Superposition: Ω^s_i = f^eq_i(ρ, u_s) − f_i + (1 − ω)(f_i − f^eq_i(ρ, u)).
-Both enter f⁺ = f + (1 − B)[Ω + S] + B Ω^s; the force on the solid is −B Σ_i Ω^s_i c_i.
+SC3 (Owen, Leonardi & Feng 2011, Int. J. Numer. Meth. Engng 87, 66; lbmpy's ``PSMConfig``
+solid collision 3): the NEBB with the solid velocity in both equilibria,
+Ω^s_i = [f_ī − f^eq_ī(ρ, u_s)] − [f_i − f^eq_i(ρ, u_s)].
+All enter f⁺ = f + (1 − B)[Ω + S] + B Ω^s; the force on the solid is −B Σ_i Ω^s_i c_i.
 Lattice units. Any consistent shift of f, f^eq, f^eq_s (f_i − s w_i storage) leaves Ω^s unchanged.
 """
 from solver.lbm._typed import consts
@@ -292,4 +296,70 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus
     about a third of the operations. Shifted storage (f_i − s w_i, rs = ρ − s) as trt_guo_post.
     Returns the 22-tuple (f⁺_0..f⁺_18, force x, y, z); lattice units.
     """
-''' + "\n".join(z) + "\n"
+''' + "\n".join(z) + '''
+
+
+@njit(cache=True)
+def psm_sc3(f, feqs):
+    """19-tuple Ω^s_i of the SC3 solid operator (Owen et al. 2011): Ω^s_i = [f_ī − f^eq_ī(ρ, u_s)]
+    − [f_i − f^eq_i(ρ, u_s)]; feqs = f^eq(ρ, u_s). Lattice units."""
+''' + "\n".join(o3) + '''
+
+
+@njit(cache=True)
+def psm_sc3_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz):
+    """PSM node update with the SC3 solid operator, pair-wise: f⁺ = f + (1 − B)[Ω + S] + B Ω^s and
+    the force −B Σ_i Ω^s_i c_i.
+
+    Ω^s of :func:`psm_sc3` has no part even in c_i (f^eq(u_s) enters both directions alike) and,
+    with f^{eq−}_i(u_s) = 3 w_i ρ c_i·u_s, the odd part Ω^s_{i,ī} = ±(2 f^{eq−}_i(u_s) − (f_i − f_ī)),
+    so the node conserves mass for any B. Ω + S as :func:`psm_trt_guo_post`; same value as
+    f + (1 − B)(collide_trt + guo_source) + B psm_sc3 (a test checks it). Shifted storage
+    (f_i − s w_i, rs = ρ − s) as trt_guo_post. Returns the 22-tuple (f⁺_0..f⁺_18, force x, y, z);
+    lattice units.
+    """
+''' + "\n".join(z3) + "\n"
+
+
+def _gen_sc3():
+    """Body lines of :func:`psm_sc3` and of the fused ``psm_sc3_trt_guo_post``."""
+    o = ["    " + ", ".join(FS) + " = f",
+         "    " + ", ".join(f"s{i}" for i in range(Q)) + " = feqs"]
+    for i in range(Q):
+        j = OPP[i]
+        o.append(f"    q{i} = (f{j} - s{j}) - (f{i} - s{i})")
+    o.append("    return " + _tuple([f"q{i}" for i in range(Q)]))
+    z = ["    " + ", ".join(FS) + " = f",
+         "    u2 = 1.5 * (ux * ux + uy * uy + uz * uz)",
+         "    uf = ux * Fx + uy * Fy + uz * Fz",
+         "    ap = 1.0 - 0.5 * omega_plus",
+         "    am = 1.0 - 0.5 * omega_minus",
+         "    r0 = rs - rho * u2",
+         "    a = 1.0 - b",
+         "    q0 = f0 - a * (omega_plus * (f0 - W0 * r0) + 3.0 * W0 * ap * uf)"]
+    acc = {0: False, 1: False, 2: False}
+    for i in range(1, Q, 2):
+        j = OPP[i]
+        w = _w(i)
+        z.append(f"    cu = {_cu(i)}")
+        z.append(f"    cs = {_cu(i, 'usx', 'usy', 'usz')}")
+        z.append(f"    cf = {_cu(i, 'Fx', 'Fy', 'Fz')}")
+        z.append(f"    ep = {w} * (r0 + rho * 4.5 * cu * cu)")
+        z.append(f"    em = {w} * rho * 3.0 * cu")
+        z.append(f"    dp = omega_plus * (0.5 * (f{i} + f{j}) - ep) - {w} * ap * (9.0 * cu * cf - 3.0 * uf)")
+        z.append(f"    dm = omega_minus * (0.5 * (f{i} - f{j}) - em) - {w} * am * 3.0 * cf")
+        z.append(f"    al = {w} * rho * 3.0 * (cs + cs) - (f{i} - f{j})")
+        z.append(f"    q{i} = f{i} - a * (dp + dm) + b * al")
+        z.append(f"    q{j} = f{j} - a * (dp - dm) - b * al")
+        for ax, name in enumerate(("mx", "my", "mz")):
+            if C[i][ax] != 0:
+                sign = "+" if C[i][ax] == 1 else "-"
+                if acc[ax]:
+                    z.append(f"    {name} = {name} {sign} al")
+                else:
+                    z.append(f"    {name} = {'' if sign == '+' else '-'}al")
+                acc[ax] = True
+    for name in ("mx", "my", "mz"):
+        z.append(f"    {name} = (b + b) * {name}")
+    z.append("    return " + _tuple([f"q{i}" for i in range(Q)] + ["-mx", "-my", "-mz"]))
+    return o, _typed(z, "rho")

@@ -3,7 +3,7 @@
 :mod:`solver.lbm.psm_node` (plain Python: tuples in, tuples out, constants from
 :mod:`solver.lbm._typed`), compiled with Numba under the generator's options
 (``solver.lbm._jit.JIT_OPTIONS``: cached, ``error_model='numpy'``, the fast-math flags that
-keep NaN visible). The fused kernels of :mod:`solver.lbm.kernels` are composed of these. Another
+keep NaN visible). The fused kernels of :mod:`solver.lbm.kernels` (and :mod:`solver.lbm.kernels_sc3`) are composed of these. Another
 backend compiles the same functions its own way (a GPU one as device functions) and composes its
 own kernels; the physics is written once.
 """
@@ -29,3 +29,5 @@ psm_nebb = _jit(_psm_node.psm_nebb)
 psm_superposition = _jit(_psm_node.psm_superposition)
 momentum_of = _jit(_psm_node.momentum_of)
 psm_trt_guo_post = _jit(_psm_node.psm_trt_guo_post)
+psm_sc3 = _jit(_psm_node.psm_sc3)
+psm_sc3_trt_guo_post = _jit(_psm_node.psm_sc3_trt_guo_post)

@@ -29,11 +29,14 @@ from numba import njit, prange
 from solver.errors import ParameterError
 from solver.lbm.lattice import C, W, OPP, Q, trt_tau_minus, CS2
 from solver.lbm.lattice import viscosity_from_tau
-from solver.lbm import kernels
-from solver.lbm.psm import b_from_eps
+from solver.lbm import kernels, kernels_sc3
+from solver.lbm.psm import b_from_eps, weighting_code
 from solver.lbm.flags import WALL, NEAR_WALL, PSM, ALL_SOLID
 
 MACH_MAX = 0.1
+#: the PSM solid operators (Fluid's ``solid_operator``): NEBB (Noble & Torczynski 1998, the
+#: paper's), superposition, SC3 (Owen et al. 2011); definitions in :mod:`solver.lbm.psm_node`
+SOLID_OPERATORS = ("nebb", "superposition", "sc3")
 
 
 @contextlib.contextmanager
@@ -325,12 +328,17 @@ class Fluid:
     (Λ = ``magic``, default 3/16); ``body_force`` force density, a scalar G (along z) or a 3-vector;
     ``solid`` uint8 mask (None = no walls); ``dtype`` np.float64 or np.float32; ``rho0`` and
     ``u0`` (3-vector or (3, nx, ny, nz)) initial state (equilibrium); ``psm`` allocates the PSM
-    fields; ``superposition`` selects the superposition solid operator instead of NEBB;
-    ``u_target`` (optional) a velocity scale checked against the Mach limit.
+    fields; ``solid_operator`` the PSM solid operator (:data:`SOLID_OPERATORS`: "nebb", the
+    default, "superposition", or "sc3", which runs the kernels of :mod:`solver.lbm.kernels_sc3`);
+    ``superposition=True`` is the same as ``solid_operator="superposition"``; ``weighting`` the
+    PSM weighting B(ε) that :meth:`set_psm` (ε given) and a coupling apply ("B2", the default, or
+    "B1": :data:`solver.lbm.psm.WEIGHTINGS`); ``u_target`` (optional) a velocity scale checked
+    against the Mach limit.
     """
 
     def __init__(self, shape, tau, *, collision="trt", magic=3.0 / 16.0, body_force=0.0, solid=None,
-                 dtype=np.float64, rho0=1.0, u0=None, psm=False, superposition=False, u_target=None):
+                 dtype=np.float64, rho0=1.0, u0=None, psm=False, superposition=False, u_target=None,
+                 solid_operator="nebb", weighting="B2"):
         shape = tuple(int(s) for s in shape)
         if len(shape) != 3 or min(shape) < 3:
             raise ParameterError("shape", f"lattice {shape} smaller than the stencil (≥ 3 nodes per axis)")
@@ -352,7 +360,16 @@ class Fluid:
         self.body_force = bf
         self.dtype = dtype
         self.weight_shift = 1.0 if dtype == np.float32 else 0.0
-        self.superposition = bool(superposition)
+        if solid_operator not in SOLID_OPERATORS:
+            raise ParameterError("solid_operator", f"must be one of {', '.join(SOLID_OPERATORS)}, "
+                                                   f"got {solid_operator!r}")
+        if superposition and solid_operator not in ("nebb", "superposition"):
+            raise ParameterError("superposition", f"contradicts solid_operator {solid_operator!r}")
+        self.solid_operator = "superposition" if superposition else solid_operator
+        self.superposition = self.solid_operator == "superposition"
+        self._kernels = kernels_sc3 if self.solid_operator == "sc3" else kernels
+        self._weighting_code = weighting_code(weighting)
+        self.weighting = weighting
         self._buf, self._stride, self.f = _alloc_populations(shape, dtype)
         self.solid = np.zeros(shape, np.uint8) if solid is None else np.ascontiguousarray(solid, np.uint8)
         if self.solid.shape != shape:
@@ -398,14 +415,15 @@ class Fluid:
         self.parity = 0
 
     def set_psm(self, eps=None, B=None, us=None):
-        """Set the PSM fields: ``eps`` (→ B(ε, τ)) or ``B`` directly, and ``us`` (3, nx, ny, nz).
+        """Set the PSM fields: ``eps`` (→ B(ε, τ), the fluid's weighting) or ``B`` directly, and ``us`` (3, nx, ny, nz).
 
         Marks the line flags for recomputation (nodes with B = 0 then cost nothing extra).
         """
         if not self.psm:
             raise ParameterError("psm", "Fluid was created with psm=False")
         if eps is not None:
-            b_from_eps(np.ascontiguousarray(eps, dtype=np.float64), self.tau, self.B)
+            b_from_eps(np.ascontiguousarray(eps, dtype=np.float64), self.tau, self.B,
+                       self._weighting_code)
         elif B is not None:
             self.B[...] = B
         if us is not None:
@@ -450,7 +468,7 @@ class Fluid:
                 bool(self.skip_wall_nodes))
         links = self._ghost_solid.shape[0] > 0
         for _ in range(int(n)):
-            kern = kernels.aa_even if self.parity == 0 else kernels.aa_odd
+            kern = self._kernels.aa_even if self.parity == 0 else self._kernels.aa_odd
             if self.parity == 1 and links:   # wall links: halfway bounce-back via ghost cells
                 kernels.ghost_copy(self._buf, self._ghost_solid, self._ghost_fluid)
             if not self._warm[self.parity]:

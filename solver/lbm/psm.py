@@ -6,7 +6,8 @@ The node operator itself (NEBB or superposition Ω^s, fused into the stream–co
 * ε from the linear distance approximation (docs/design.md §4.2), ε = clamp(R − 0.084/R + 0.5 − r, 0, 1),
   r = distance of the node centre from the sphere centre, R the radius (lattice units); or from
   exact sub-sampling of the node cube (``subsample`` points per axis) as the verification option;
-* B = ε(τ − ½)/((1 − ε) + (τ − ½)) (Noble & Torczynski 1998, weighting "B2").
+* the weighting B(ε, τ): "B2" = ε(τ − ½)/((1 − ε) + (τ − ½)) (Noble & Torczynski 1998; the
+  default, the paper's) or "B1" = ε (:func:`psm_weight` chooses; :data:`WEIGHTINGS`).
 
 Coordinates: node (i, j, k) has its centre at (i + 0.5 − o_x, j + 0.5, k + 0.5) in lattice units
 (see :mod:`solver.lbm.geometry`); pass ``origin_x = o_x``. y and z wrap periodically over ny, nz;
@@ -19,6 +20,8 @@ import math
 import numpy as np
 from numba import njit
 
+from solver.errors import ParameterError
+
 
 @njit(cache=True)
 def b_weight(eps, tau):
@@ -28,6 +31,36 @@ def b_weight(eps, tau):
     """
     t = tau - 0.5
     return eps * t / ((1.0 - eps) + t)
+
+
+@njit(cache=True)
+def b_weight_b1(eps, tau):
+    """PSM weighting B = ε, Noble & Torczynski's (1998) first weighting function ("B1"; Owen,
+    Leonardi & Feng 2011, Int. J. Numer. Meth. Engng 87, 66, compare it with B2).
+
+    ε: solid fraction of the node (0..1); τ is not used (kept for the common signature).
+    """
+    return eps
+
+
+#: the PSM weightings by name (the scene's ``psm_weighting``) -> code of :func:`psm_weight`
+WEIGHTINGS = {"B2": 2, "B1": 1}
+
+
+@njit(cache=True)
+def psm_weight(eps, tau, weighting):
+    """B(ε, τ) of the weighting with code ``weighting`` (:data:`WEIGHTINGS`: 2 = :func:`b_weight`,
+    1 = :func:`b_weight_b1`)."""
+    if weighting == 1:
+        return b_weight_b1(eps, tau)
+    return b_weight(eps, tau)
+
+
+def weighting_code(name: str) -> int:
+    """The :data:`WEIGHTINGS` code of ``name`` ("B2" or "B1"); ParameterError otherwise."""
+    if name not in WEIGHTINGS:
+        raise ParameterError("psm_weighting", f"must be one of {', '.join(WEIGHTINGS)}, got {name!r}")
+    return WEIGHTINGS[name]
 
 
 #: constant of the linear ε approximation (Noble & Torczynski 1998, as in the paper's TCLB code)
@@ -152,20 +185,21 @@ def add_sphere_fraction(eps, us, center, radius, velocity, origin_x, periodic_x,
 
 
 @njit(cache=True)
-def b_from_eps(eps, tau, out):
-    """Fill ``out`` with B(ε, τ) node by node (:func:`b_weight`); arrays (nx, ny, nz)."""
+def b_from_eps(eps, tau, out, weighting=2):
+    """Fill ``out`` with B(ε, τ) node by node (:func:`psm_weight` of code ``weighting``, default
+    B2); arrays (nx, ny, nz)."""
     e = eps.ravel()
     o = out.ravel()
     for n in range(e.size):
-        o[n] = b_weight(e[n], tau) if e[n] > 0.0 else 0.0
+        o[n] = psm_weight(e[n], tau, weighting) if e[n] > 0.0 else 0.0
 
 
 def sphere_fields(shape, centers, radius, tau, velocities=None, origin_x=0.0, periodic_x=True,
-                  subsample=0):
+                  subsample=0, weighting="B2"):
     """ε, B (nx, ny, nz) and u_s (3, nx, ny, nz) for spheres of one radius (lattice units).
 
     centers (n, 3) and velocities (n, 3) in lattice units in the frame of the module docstring.
-    Returns (eps, B, us). Convenience for the verification cases; the coupling does the same per
+    ``weighting``: "B2" or "B1" (:data:`WEIGHTINGS`). Returns (eps, B, us). Convenience for the verification cases; the coupling does the same per
     particle with :func:`add_sphere_fraction`.
     """
     eps = np.zeros(shape)
@@ -178,5 +212,5 @@ def sphere_fields(shape, centers, radius, tau, velocities=None, origin_x=0.0, pe
         add_sphere_fraction(eps, us, c, float(radius), v, float(origin_x), bool(periodic_x),
                             int(subsample))
     B = np.empty_like(eps)
-    b_from_eps(eps, float(tau), B)
+    b_from_eps(eps, float(tau), B, weighting_code(weighting))
     return eps, B, us

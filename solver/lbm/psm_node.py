@@ -4,7 +4,10 @@
 
 NEBB (non-equilibrium bounce-back): Ω^s_i = f_ī − f^eq_ī(ρ, u) + f^eq_i(ρ, u_s) − f_i.
 Superposition: Ω^s_i = f^eq_i(ρ, u_s) − f_i + (1 − ω)(f_i − f^eq_i(ρ, u)).
-Both enter f⁺ = f + (1 − B)[Ω + S] + B Ω^s; the force on the solid is −B Σ_i Ω^s_i c_i.
+SC3 (Owen, Leonardi & Feng 2011, Int. J. Numer. Meth. Engng 87, 66; lbmpy's ``PSMConfig``
+solid collision 3): the NEBB with the solid velocity in both equilibria,
+Ω^s_i = [f_ī − f^eq_ī(ρ, u_s)] − [f_i − f^eq_i(ρ, u_s)].
+All enter f⁺ = f + (1 − B)[Ω + S] + B Ω^s; the force on the solid is −B Σ_i Ω^s_i c_i.
 Lattice units. Any consistent shift of f, f^eq, f^eq_s (f_i − s w_i storage) leaves Ω^s unchanged.
 """
 from solver.lbm._typed import consts
@@ -247,6 +250,164 @@ def psm_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus
     al = al + k_superpose * ((es - em) - omega_plus * hm - al)
     q17 = f17 - a * (dp + dm) + b * (sg + al)
     q18 = f18 - a * (dp - dm) + b * (sg - al)
+    my = my + al
+    mz = mz - al
+    mx = (b + b) * mx
+    my = (b + b) * my
+    mz = (b + b) * mz
+    return (q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18, -mx, -my, -mz,)
+
+
+def psm_sc3(f, feqs):
+    """19-tuple Ω^s_i of the SC3 solid operator (Owen et al. 2011): Ω^s_i = [f_ī − f^eq_ī(ρ, u_s)]
+    − [f_i − f^eq_i(ρ, u_s)]; feqs = f^eq(ρ, u_s). Lattice units."""
+    f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
+    s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, s11, s12, s13, s14, s15, s16, s17, s18 = feqs
+    q0 = (f0 - s0) - (f0 - s0)
+    q1 = (f2 - s2) - (f1 - s1)
+    q2 = (f1 - s1) - (f2 - s2)
+    q3 = (f4 - s4) - (f3 - s3)
+    q4 = (f3 - s3) - (f4 - s4)
+    q5 = (f6 - s6) - (f5 - s5)
+    q6 = (f5 - s5) - (f6 - s6)
+    q7 = (f8 - s8) - (f7 - s7)
+    q8 = (f7 - s7) - (f8 - s8)
+    q9 = (f10 - s10) - (f9 - s9)
+    q10 = (f9 - s9) - (f10 - s10)
+    q11 = (f12 - s12) - (f11 - s11)
+    q12 = (f11 - s11) - (f12 - s12)
+    q13 = (f14 - s14) - (f13 - s13)
+    q14 = (f13 - s13) - (f14 - s14)
+    q15 = (f16 - s16) - (f15 - s15)
+    q16 = (f15 - s15) - (f16 - s16)
+    q17 = (f18 - s18) - (f17 - s17)
+    q18 = (f17 - s17) - (f18 - s18)
+    return (q0, q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12, q13, q14, q15, q16, q17, q18,)
+
+
+def psm_sc3_trt_guo_post(f, rs, rho, ux, uy, uz, Fx, Fy, Fz, omega_plus, omega_minus, b, usx, usy, usz):
+    """PSM node update with the SC3 solid operator, pair-wise: f⁺ = f + (1 − B)[Ω + S] + B Ω^s and
+    the force −B Σ_i Ω^s_i c_i.
+
+    Ω^s of :func:`psm_sc3` has no part even in c_i (f^eq(u_s) enters both directions alike) and,
+    with f^{eq−}_i(u_s) = 3 w_i ρ c_i·u_s, the odd part Ω^s_{i,ī} = ±(2 f^{eq−}_i(u_s) − (f_i − f_ī)),
+    so the node conserves mass for any B. Ω + S as :func:`psm_trt_guo_post`; same value as
+    f + (1 − B)(collide_trt + guo_source) + B psm_sc3 (a test checks it). Shifted storage
+    (f_i − s w_i, rs = ρ − s) as trt_guo_post. Returns the 22-tuple (f⁺_0..f⁺_18, force x, y, z);
+    lattice units.
+    """
+    one, half, c15, c3, c45, c9, W0, W1, W2 = consts(rho)
+    f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13, f14, f15, f16, f17, f18 = f
+    u2 = c15 * (ux * ux + uy * uy + uz * uz)
+    uf = ux * Fx + uy * Fy + uz * Fz
+    ap = one - half * omega_plus
+    am = one - half * omega_minus
+    r0 = rs - rho * u2
+    a = one - b
+    q0 = f0 - a * (omega_plus * (f0 - W0 * r0) + c3 * W0 * ap * uf)
+    cu = ux
+    cs = usx
+    cf = Fx
+    ep = W1 * (r0 + rho * c45 * cu * cu)
+    em = W1 * rho * c3 * cu
+    dp = omega_plus * (half * (f1 + f2) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f1 - f2) - em) - W1 * am * c3 * cf
+    al = W1 * rho * c3 * (cs + cs) - (f1 - f2)
+    q1 = f1 - a * (dp + dm) + b * al
+    q2 = f2 - a * (dp - dm) - b * al
+    mx = al
+    cu = uy
+    cs = usy
+    cf = Fy
+    ep = W1 * (r0 + rho * c45 * cu * cu)
+    em = W1 * rho * c3 * cu
+    dp = omega_plus * (half * (f3 + f4) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f3 - f4) - em) - W1 * am * c3 * cf
+    al = W1 * rho * c3 * (cs + cs) - (f3 - f4)
+    q3 = f3 - a * (dp + dm) + b * al
+    q4 = f4 - a * (dp - dm) - b * al
+    my = al
+    cu = uz
+    cs = usz
+    cf = Fz
+    ep = W1 * (r0 + rho * c45 * cu * cu)
+    em = W1 * rho * c3 * cu
+    dp = omega_plus * (half * (f5 + f6) - ep) - W1 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f5 - f6) - em) - W1 * am * c3 * cf
+    al = W1 * rho * c3 * (cs + cs) - (f5 - f6)
+    q5 = f5 - a * (dp + dm) + b * al
+    q6 = f6 - a * (dp - dm) - b * al
+    mz = al
+    cu = ux+uy
+    cs = usx+usy
+    cf = Fx+Fy
+    ep = W2 * (r0 + rho * c45 * cu * cu)
+    em = W2 * rho * c3 * cu
+    dp = omega_plus * (half * (f7 + f8) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f7 - f8) - em) - W2 * am * c3 * cf
+    al = W2 * rho * c3 * (cs + cs) - (f7 - f8)
+    q7 = f7 - a * (dp + dm) + b * al
+    q8 = f8 - a * (dp - dm) - b * al
+    mx = mx + al
+    my = my + al
+    cu = ux-uy
+    cs = usx-usy
+    cf = Fx-Fy
+    ep = W2 * (r0 + rho * c45 * cu * cu)
+    em = W2 * rho * c3 * cu
+    dp = omega_plus * (half * (f9 + f10) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f9 - f10) - em) - W2 * am * c3 * cf
+    al = W2 * rho * c3 * (cs + cs) - (f9 - f10)
+    q9 = f9 - a * (dp + dm) + b * al
+    q10 = f10 - a * (dp - dm) - b * al
+    mx = mx + al
+    my = my - al
+    cu = ux+uz
+    cs = usx+usz
+    cf = Fx+Fz
+    ep = W2 * (r0 + rho * c45 * cu * cu)
+    em = W2 * rho * c3 * cu
+    dp = omega_plus * (half * (f11 + f12) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f11 - f12) - em) - W2 * am * c3 * cf
+    al = W2 * rho * c3 * (cs + cs) - (f11 - f12)
+    q11 = f11 - a * (dp + dm) + b * al
+    q12 = f12 - a * (dp - dm) - b * al
+    mx = mx + al
+    mz = mz + al
+    cu = ux-uz
+    cs = usx-usz
+    cf = Fx-Fz
+    ep = W2 * (r0 + rho * c45 * cu * cu)
+    em = W2 * rho * c3 * cu
+    dp = omega_plus * (half * (f13 + f14) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f13 - f14) - em) - W2 * am * c3 * cf
+    al = W2 * rho * c3 * (cs + cs) - (f13 - f14)
+    q13 = f13 - a * (dp + dm) + b * al
+    q14 = f14 - a * (dp - dm) - b * al
+    mx = mx + al
+    mz = mz - al
+    cu = uy+uz
+    cs = usy+usz
+    cf = Fy+Fz
+    ep = W2 * (r0 + rho * c45 * cu * cu)
+    em = W2 * rho * c3 * cu
+    dp = omega_plus * (half * (f15 + f16) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f15 - f16) - em) - W2 * am * c3 * cf
+    al = W2 * rho * c3 * (cs + cs) - (f15 - f16)
+    q15 = f15 - a * (dp + dm) + b * al
+    q16 = f16 - a * (dp - dm) - b * al
+    my = my + al
+    mz = mz + al
+    cu = uy-uz
+    cs = usy-usz
+    cf = Fy-Fz
+    ep = W2 * (r0 + rho * c45 * cu * cu)
+    em = W2 * rho * c3 * cu
+    dp = omega_plus * (half * (f17 + f18) - ep) - W2 * ap * (c9 * cu * cf - c3 * uf)
+    dm = omega_minus * (half * (f17 - f18) - em) - W2 * am * c3 * cf
+    al = W2 * rho * c3 * (cs + cs) - (f17 - f18)
+    q17 = f17 - a * (dp + dm) + b * al
+    q18 = f18 - a * (dp - dm) - b * al
     my = my + al
     mz = mz - al
     mx = (b + b) * mx

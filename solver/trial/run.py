@@ -111,7 +111,8 @@ class Trial:
             u0[:, cell.solid.astype(bool)] = 0.0
         fluid = Fluid(cell.shape, scene.tau, collision=scene.collision,
                       body_force=(0.0, 0.0, der["G_lu"]), solid=cell.solid, dtype=dtype,
-                      psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0)
+                      psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0,
+                      solid_operator=scene.solid_operator, weighting=scene.psm_weighting)
         self.mass0 = None
         rb = cell.ridge_boxes
         boxes = np.stack([rb[:, [0, 2, 4]], rb[:, [1, 3, 5]]], axis=1) * dx if len(rb) else np.zeros((0, 2, 3))
@@ -371,7 +372,9 @@ class Trial:
                         "pressure_force": self.scene.pressure_force,
                         "apply_torque": self.scene.apply_torque, "mapping": self.scene.mapping,
                         "hydrodynamic_radius": self.scene.hydrodynamic_radius,
-                        "radius_offset_lu": float(self.scene.radius_offset_lu)},
+                        "radius_offset_lu": float(self.scene.radius_offset_lu),
+                        "psm_weighting": self.scene.psm_weighting,
+                        "solid_operator": self.scene.solid_operator},
             arch=arch,
         )
 

@@ -20,6 +20,11 @@ from solver.errors import ParameterError
 from solver.lbm import geometry as _geometry
 from solver.lbm.fluid import check_mach, check_tau
 
+#: the scene's PSM variants, the paper's first (Fluid also has the superposition operator, which
+#: the scene does not offer: docs/design.md)
+PSM_WEIGHTINGS = ("B2", "B1")
+SOLID_OPERATORS = ("nebb", "sc3")
+
 
 # ---------------------------------------------------------------------------------------------
 # physics helpers (one equation each)
@@ -75,6 +80,11 @@ class Scene:
     # (mapped with R + radius_offset_lu; ΔR from clogcampaign's committed table, docs/design.md)
     hydrodynamic_radius: str = "nominal"
     radius_offset_lu: float = 0.0
+    # PSM variant (beyond the paper; only with fidelity custom): weighting "B2" (the paper's) or
+    # "B1" (B = ε), solid operator "nebb" (the paper's) or "sc3" (Owen et al. 2011);
+    # definitions in solver.lbm.psm and solver.lbm.psm_node
+    psm_weighting: str = "B2"
+    solid_operator: str = "nebb"
     # solver options
     mapping: str = "linear"
     apply_torque: bool = False
@@ -116,6 +126,8 @@ class Scene:
         check_tau(self.tau)
         self._check_hydrodynamic_radius()
         tier = _fidelity.tier_of(self.resolution, self.collision, self.tau, self.precision)
+        if self._check_psm_variant():
+            tier = None                       # a PSM variant is no tier's numerics
         if self.hydrodynamic_radius == "calibrated":
             if self.fidelity in _fidelity.TIERS:
                 raise ParameterError("hydrodynamic_radius", f"calibrated is refused under the "
@@ -145,6 +157,20 @@ class Scene:
                     "h_d_effective": cell.h_d_effective, "l_d_effective": cell.l_d_effective,
                     "nx": cell.nx, "ny": cell.ny, "nz": cell.nz, "fluid_nodes": cell.fluid_nodes})
         object.__setattr__(self, "derived", der)
+
+    def _check_psm_variant(self) -> bool:
+        """Check psm_weighting and solid_operator; True when either is not the paper's."""
+        for name, allowed in (("psm_weighting", PSM_WEIGHTINGS), ("solid_operator", SOLID_OPERATORS)):
+            v = getattr(self, name)
+            if v not in allowed:
+                raise ParameterError(name, f"must be one of {', '.join(allowed)}, got {v!r}")
+        variant = (self.psm_weighting, self.solid_operator) != (PSM_WEIGHTINGS[0], SOLID_OPERATORS[0])
+        if variant and self.fidelity in _fidelity.TIERS:
+            name = "psm_weighting" if self.psm_weighting != PSM_WEIGHTINGS[0] else "solid_operator"
+            raise ParameterError(name, f"{getattr(self, name)} is refused under the {self.fidelity} "
+                                       f"tier (a named tier keeps the paper's PSM, B2 + nebb); use "
+                                       "fidelity 'custom'")
+        return variant
 
     def _check_hydrodynamic_radius(self):
         if self.hydrodynamic_radius not in ("nominal", "calibrated"):
@@ -180,6 +206,8 @@ class Scene:
             tau=float(s.tau), collision=str(s.collision), precision=str(s.precision),
             stop_D=float(s.stop_D), fidelity=str(s.fidelity),
             hydrodynamic_radius=str(getattr(s, "hydrodynamic_radius", "nominal")),
+            psm_weighting=str(getattr(s, "psm_weighting", cls.psm_weighting)),
+            solid_operator=str(getattr(s, "solid_operator", cls.solid_operator)),
             dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
             restitution=float(s.dem.restitution))

@@ -136,34 +136,38 @@ def sphere_array_box(c: float, resolution: float) -> tuple[int, float]:
     return L, 0.5 * L * (6.0 * c / math.pi) ** (1.0 / 3.0)
 
 
-def mapped_sphere_fields(L: int, a: float, tau: float, subsample: int = 0):
+def mapped_sphere_fields(L: int, a: float, tau: float, subsample: int = 0, weighting: str = "B2"):
     """(ε, B, u_s) of one resting sphere of radius ``a`` at the centre of the periodic L³ box,
     built by the coupling's own mapping and scatter (:mod:`solver.coupling.mapping`, the code a
-    trial runs): ``subsample`` 0 is the linear ε, n > 0 the n³ sub-sampled one. Lattice units."""
+    trial runs): ``subsample`` 0 is the linear ε, n > 0 the n³ sub-sampled one; ``weighting`` the
+    PSM weighting ("B2" or "B1"). Lattice units."""
     grid = mapping.NodeGrid(L, L, L)
     method, n_sub = ("exact", int(subsample)) if subsample else ("linear", 8)
     nmap = mapping.build_node_map([(L / 2, L / 2, L / 2)], a, grid, method=method, n_sub=n_sub)
     B = np.zeros(grid.shape)
     us = np.zeros((3,) + grid.shape)
-    coupler = mapping.Coupler(grid, tau)
+    coupler = mapping.Coupler(grid, tau, weighting)
     coupler.scatter(nmap, np.zeros((1, 3)), np.zeros((1, 3)), B, us)
     return coupler.solid_fraction(), B, us
 
 
 def sphere_array_fluid(c: float, resolution: float, tau: float = 1.0, collision: str = "bgk",
-                       dtype=np.float64, G: float = 1e-6) -> Fluid:
+                       dtype=np.float64, G: float = 1e-6, solid_operator: str = "nebb",
+                       weighting: str = "B2") -> Fluid:
     """The body-force-driven periodic PSM fluid of :func:`sphere_drag` (no sphere set yet); pass it
     as ``fluid=`` to continue one run from another's steady state (warm start)."""
     check_tau(tau)
     L, _ = sphere_array_box(c, resolution)
-    return Fluid((L, L, L), tau, collision=collision, body_force=G, psm=True, dtype=dtype)
+    return Fluid((L, L, L), tau, collision=collision, body_force=G, psm=True, dtype=dtype,
+                 solid_operator=solid_operator, weighting=weighting)
 
 
 def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
                 collision: str = "bgk", subsample: int = 0, tol: float = 0.05,
                 reference: float | None = None, rtol_steady: float = 1e-7, dtype=np.float64,
                 max_steps: int = 400_000, radius_offset: float = 0.0,
-                fluid: Fluid | None = None) -> Record:
+                fluid: Fluid | None = None, solid_operator: str = "nebb",
+                weighting: str = "B2") -> Record:
     """Fixed sphere (PSM) in a periodic cube = simple cubic array at solid fraction ``c``.
 
     Box side L = round(d (π/6c)^{1/3}) nodes; the sphere radius is then set so that c is exact
@@ -185,6 +189,9 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
     and c keep the physical a (the calibrated hydrodynamic radius, docs/design.md); details
     ``a_mapped``. ``fluid``: a :func:`sphere_array_fluid` of the same (c, resolution, τ,
     collision) to continue from (its populations are kept, its PSM fields replaced).
+    ``solid_operator`` ("nebb", the paper's; "superposition"; "sc3") and ``weighting`` ("B2", the
+    paper's; "B1") choose the PSM variant (:class:`~solver.lbm.fluid.Fluid`); the record's name
+    gains ``_<weighting>_<operator>`` for a variant.
 
     What this case measures (investigated 2026-12, BGK τ = 1, linear ε; kernel and an independent
     numpy implementation of docs/design.md §4.2 agree to 4 digits) — the low K is a property of the
@@ -234,16 +241,17 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
     G = 1e-6
     check_mach(G * L ** 3 / (6 * math.pi * nu * a * reference), "body_force")
     if fluid is None:
-        fl = sphere_array_fluid(c, resolution, tau, collision, dtype, G)
+        fl = sphere_array_fluid(c, resolution, tau, collision, dtype, G, solid_operator, weighting)
     else:
         fl = fluid
         if (fl.shape != (L, L, L) or fl.tau != float(tau) or fl.collision != collision
-                or float(fl.body_force[2]) != G or not fl.psm):
+                or float(fl.body_force[2]) != G or not fl.psm
+                or fl.solid_operator != solid_operator or fl.weighting != weighting):
             raise ParameterError("fluid", "must be a sphere_array_fluid of the same c, resolution, "
-                                          "tau and collision")
+                                          "tau, collision, solid operator and weighting")
     t_start = fl.time
     a_map = a + float(radius_offset)
-    eps, B, us = mapped_sphere_fields(L, a_map, tau, subsample)
+    eps, B, us = mapped_sphere_fields(L, a_map, tau, subsample, weighting)
     fl.set_psm(B=B, us=us)
     w = 1.0 - eps
     hist = []
@@ -268,7 +276,8 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
     ah = hydrodynamic_radius(K, c, a, L, reference)
     err = abs(K / reference - 1.0)
     name = (f"zick_homsy_c{c:g}_d{resolution:g}_tau{tau:g}"
-            + ("_calibrated" if radius_offset else "") + ("_f32" if fl.dtype == np.float32 else ""))
+            + ("_calibrated" if radius_offset else "") + ("_f32" if fl.dtype == np.float32 else "")
+            + ("" if (weighting, solid_operator) == ("B2", "nebb") else f"_{weighting}_{solid_operator}"))
     return Record(name=name, group="lbm", value=K,
                   reference=reference, tolerance=tol, units="K (dimensionless, rel. tol)",
                   passed=bool(err <= tol),
@@ -280,6 +289,7 @@ def sphere_drag(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
                            "steady_change": steady_change,
                            "a_hydrodynamic": ah, "radius_deficit": a_map - ah,
                            "Re": U * 2 * a / nu, "collision": collision,
+                           "weighting": weighting, "solid_operator": solid_operator,
                            "precision": "f32" if fl.dtype == np.float32 else "f64"})
 
 
