@@ -241,8 +241,9 @@ def _md_table(head, rows) -> str:
     return "\n".join(out)
 
 
-def page(records, budgets, png_name: str, meta: dict) -> str:
-    """The markdown of ``docs/speed-vs-error.md`` (every number from ``records``/``budgets``/``meta``)."""
+def page(records, budgets, png_name: str, meta: dict, variants=None) -> str:
+    """The markdown of ``docs/speed-vs-error.md`` (every number from ``records``/``budgets``/``meta``;
+    ``variants``: records of the PSM variant sweep, :mod:`analysis.psm_variants_page`)."""
     cases = cases_of(records)
     tol = {r["case"]: r["tolerance"] for r in records}
     units = {r["case"]: r["error_units"] for r in records}
@@ -348,6 +349,9 @@ def page(records, budgets, png_name: str, meta: dict) -> str:
     if failed:
         L += ["", "## Failed (ran and broke)", ""]
         L += [f"- {lab}, {case}: {why}" for lab, case, why in failed]
+    if variants:
+        from analysis.psm_variants_page import section
+        L += section(variants, meta.get("command", "clog bench accuracy"))
     L += ["", "## Plot", "", f"![speed against error]({png_name})", "",
           "Grey step line: the Pareto front of each case (no configuration is both cheaper and "
           "more accurate than a point on it). Green rings: the fidelity tiers.", "",
@@ -399,12 +403,12 @@ def observations(records) -> list[str]:
     return out
 
 
-def write_page(records, budgets, doc_path, meta, png_path=None) -> tuple[str, str]:
+def write_page(records, budgets, doc_path, meta, png_path=None, variants=None) -> tuple[str, str]:
     """Write the page and its PNG (next to it unless ``png_path``); returns both paths."""
     doc_path = str(doc_path)
     png_path = str(png_path) if png_path else os.path.splitext(doc_path)[0] + ".png"
     plot_pareto(records, budgets, png_path)
     rel = os.path.relpath(png_path, os.path.dirname(os.path.abspath(doc_path)))
     with open(doc_path, "w") as f:
-        f.write(page(records, budgets, rel, meta))
+        f.write(page(records, budgets, rel, meta, variants))
     return doc_path, png_path

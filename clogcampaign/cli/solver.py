@@ -118,8 +118,18 @@ for name, (module, help_text) in benchmarks.items():
               help="Write the tier error budgets (clogcampaign/data/fidelity_budget.json).")
 @click.option("--errors-from", "errors_from", type=click.Path(dir_okay=False), default=None,
               help="Reuse the errors of an earlier --json; measure only the cost.")
+@click.option("--reuse-cost", is_flag=True,
+              help="With --errors-from: reuse its costs too (measure nothing of the grid).")
+@click.option("--psm-variants", "psm_variants", is_flag=True,
+              help="Also run the PSM weighting/solid-operator sweep (sphere-array drag, B2/B1 × "
+                   "NEBB/SC3, d/δx 6, 8, 10, BGK τ 1; ≈ 6 min of one core) for the page.")
+@click.option("--variants-json", "variants_json", type=click.Path(dir_okay=False), default=None,
+              help="Write the PSM variant records (with --psm-variants).")
+@click.option("--variants-from", "variants_from", type=click.Path(dir_okay=False), default=None,
+              help="Reuse the PSM variant records of an earlier --variants-json.")
 @user_errors
-def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from):
+def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, reuse_cost,
+             psm_variants, variants_json, variants_from):
     """Error of the clogging-relevant verification cases vs cost (s/step, projected trial)."""
     import datetime
     import os
@@ -143,10 +153,32 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from):
         cases = ap.cases_of(old)
     else:
         configs, cases = None, None
+    if reuse_cost and not errors_from:
+        raise CampaignError("--reuse-cost", "needs --errors-from (the records whose costs it reuses)")
+    if psm_variants and variants_from:
+        raise CampaignError("--variants-from", "contradicts --psm-variants (reuse or run, not both)")
+    if variants_json and not psm_variants:
+        raise CampaignError("--variants-json", "needs --psm-variants (the records it writes)")
+    variants = None
+    if variants_from:
+        try:
+            variants = json.loads(Path(variants_from).read_text())
+        except (OSError, ValueError) as exc:
+            raise CampaignError("--variants-from", f"{variants_from}: not a readable JSON file ({exc})")
+        need = {"resolution", "weighting", "solid_operator", "c", "error"}
+        if not (isinstance(variants, list) and variants
+                and all(isinstance(r, dict) and need <= set(r) for r in variants)):
+            raise CampaignError("--variants-from", f"{variants_from}: must be a non-empty list of "
+                                                   f"records with keys {', '.join(sorted(need))}")
     load0 = os.getloadavg()
     records = acc.run_accuracy(cases=cases, quick=quick, errors_from=old, configs=configs,
-                               progress=lambda s: click.echo(s, err=True))
+                               cost=not reuse_cost, progress=lambda s: click.echo(s, err=True))
     load = os.getloadavg()
+    if psm_variants:
+        from solver.verification import psm_variants as pv
+        variants = pv.run_variants(progress=lambda s: click.echo(s, err=True))
+        if variants_json:
+            Path(variants_json).write_text(json.dumps(variants, indent=1, default=float))
     click.echo(ap.text_table(records))
     if json_path:
         Path(json_path).write_text(json.dumps(records, indent=1, default=float))
@@ -159,17 +191,24 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from):
         threads_err = sorted({r["details"].get("numba_threads") for r in records
                               if isinstance(r.get("details"), dict) and "numba_threads" in r["details"]})
         meta = {"command": "clog bench accuracy" + (" --quick" if quick else "")
-                + (f" --errors-from {errors_from}" if errors_from else ""),
+                + (f" --errors-from {errors_from}" if errors_from else "")
+                + (" --reuse-cost" if reuse_cost else "")
+                + (" --psm-variants" if psm_variants else "")
+                + (f" --variants-from {variants_from}" if variants_from else ""),
                 "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
                 "commit": commit_with_dirty("solver"), "machine": machine_description(),
                 "cpu_count": os.cpu_count(),
                 "numba_threads_errors": ", ".join(map(str, threads_err)) or "not recorded",
-                "numba_threads_cost": numba.get_num_threads(),
-                "loadavg_cost": "{:.2f} {:.2f} {:.2f} before, {:.2f} {:.2f} {:.2f} after the cost run "
-                                "(1, 5, 15 min)".format(*load0, *load),
+                "numba_threads_cost": (", ".join(map(str, sorted({
+                    r["cost_details"].get("threads") for r in records
+                    if isinstance(r.get("cost_details"), dict)} - {None}))) or "not recorded")
+                    if reuse_cost else numba.get_num_threads(),
+                "loadavg_cost": (f"costs reused from {errors_from}" if reuse_cost else
+                                 "{:.2f} {:.2f} {:.2f} before, {:.2f} {:.2f} {:.2f} after the cost run "
+                                 "(1, 5, 15 min)".format(*load0, *load)),
                 "errors_source": f"reused from {errors_from}" if errors_from else "this run",
                 "cost_steps": "median of 20 single timed coupled steps after 5 warm-up steps; the smallest "
                               "of 2 round-robin passes over all configurations",
                 "definitions": acc.DEFINITIONS}
-        ap.write_page(records, budgets, doc_path, meta, png_path=plot_path)
+        ap.write_page(records, budgets, doc_path, meta, png_path=plot_path, variants=variants)
         click.echo(f"page: {doc_path}")

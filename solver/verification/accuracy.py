@@ -295,6 +295,10 @@ def _costs(configs, steps, rounds, progress) -> dict:
     return out
 
 
+#: the cost fields of a record (reused from ``errors_from`` when ``cost=False``)
+_COST_KEYS = ("seconds_per_step", "projected_trial_seconds", "cost_refused", "cost_details")
+
+
 def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: bool = True,
                  errors_from=None, configs=None, cost_steps: int = 20, cost_rounds: int = 2,
                  progress=None) -> list[dict]:
@@ -308,7 +312,7 @@ def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: boo
     is kept (all rounds in ``cost_details``).
     ``errors=False`` leaves the error fields None unless ``errors_from`` (a list of earlier
     records) supplies them: then the errors are reused and only the cost is measured (with
-    ``cost=True``). ``configs`` overrides :func:`grid`. ``progress(str)`` is called per item.
+    ``cost=True``), or with ``cost=False`` the earlier costs too. ``configs`` overrides :func:`grid`. ``progress(str)`` is called per item.
     A ParameterError of a case or of the cost is recorded as its refusal reason; a case that
     runs and breaks (FloatingPointError, RuntimeError) is recorded under ``failed``.
     """
@@ -351,10 +355,11 @@ def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: boo
                     rec["refused"] = "no error in --errors-from for this configuration"
                 else:
                     for k, v in prev.items():
-                        if k not in ("seconds_per_step", "projected_trial_seconds", "cost_refused",
-                                     "cost_details"):
-                            rec[k] = v
-            rec.update(cost_row)
+                        if cost and k in _COST_KEYS:
+                            continue
+                        rec[k] = v
+            if cost or not old:
+                rec.update(cost_row)
             out.append(rec)
     return out
 
