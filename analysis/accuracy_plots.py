@@ -243,7 +243,8 @@ def _md_table(head, rows) -> str:
 
 def page(records, budgets, png_name: str, meta: dict, variants=None) -> str:
     """The markdown of ``docs/speed-vs-error.md`` (every number from ``records``/``budgets``/``meta``;
-    ``variants``: records of the PSM variant sweep, :mod:`analysis.psm_variants_page`)."""
+    ``variants``: {"drag": records, "trial": records} of the PSM variant sweep,
+    :mod:`analysis.psm_variants_page`)."""
     cases = cases_of(records)
     tol = {r["case"]: r["tolerance"] for r in records}
     units = {r["case"]: r["error_units"] for r in records}
@@ -351,7 +352,8 @@ def page(records, budgets, png_name: str, meta: dict, variants=None) -> str:
         L += [f"- {lab}, {case}: {why}" for lab, case, why in failed]
     if variants:
         from analysis.psm_variants_page import section
-        L += section(variants, meta.get("command", "clog bench accuracy"))
+        L += section(variants.get("drag", []), meta.get("command", "clog bench accuracy"),
+                     variants.get("trial"))
     L += ["", "## Plot", "", f"![speed against error]({png_name})", "",
           "Grey step line: the Pareto front of each case (no configuration is both cheaper and "
           "more accurate than a point on it). Green rings: the fidelity tiers.", "",

@@ -24,13 +24,14 @@ def _trend(per: dict) -> str:
     return "is not monotone in d/δx"
 
 
-def section(records: list[dict], command: str) -> list[str]:
-    """Markdown lines of the section (empty without records)."""
+def section(records: list[dict], command: str, trials=None) -> list[str]:
+    """Markdown lines of the section (empty without records); ``trials``: records of
+    :func:`solver.verification.psm_variants.run_trials`."""
     if not records:
         return []
     res = sorted({r["resolution"] for r in records})
     cs = sorted({r["c"] for r in records})
-    head = ["variant", "d/δx"] + [f"c = {c:g}" for c in cs] + ["worst |error|"]
+    head = ["variant", "d/δx"] + [f"c = {c:g}" for c in cs] + ["worst \\|error\\|"]
     rows = []
     for s in summary(records):
         w, o = s["weighting"], s["solid_operator"]
@@ -75,4 +76,13 @@ def section(records: list[dict], command: str) -> list[str]:
     fb = min(summ, key=lambda s: s["max_abs_error_by_resolution"].get(finest, float("inf")))
     L.append(f"Smallest worst |error| at d/δx {finest}: {_label(fb['weighting'], fb['solid_operator'])} "
              f"({fb['max_abs_error_by_resolution'][finest]:.3f}).")
+    if trials:
+        from solver.verification.psm_variants import TRIAL_SCENE
+        scene = ", ".join(f"{k} {v:g}" for k, v in TRIAL_SCENE.items())
+        L += ["", f"Small-box coupled trial ({scene}; freely moving particles):", ""]
+        for t in trials:
+            how = (f"ran to its end ({t['steps']} steps, {t['n_injected']} particles)"
+                   if t["status"] == "done" else
+                   f"{t['status']} after {t['steps']} steps: {t['failure_reason']}")
+            L.append(f"- {_label(t['weighting'], t['solid_operator'])}: {how}.")
     return L

@@ -153,14 +153,28 @@ def test_scene_refuses_a_variant_under_a_named_tier():
     assert sc.fidelity == "custom" and _small_scene().fidelity == "screening"
 
 
-def test_variant_trial_runs_on_a_small_box():
+def test_b1_trial_runs_on_a_small_box():
     from solver.trial.run import Trial
-    tr = Trial(_small_scene(psm_weighting="B1", solid_operator="sc3"), 7)
+    tr = Trial(_small_scene(psm_weighting="B1"), 7)
     res = tr.run()
     assert res.status == "done", res.failure_reason
-    assert res.provenance["psm_weighting"] == "B1" and res.provenance["solid_operator"] == "sc3"
-    assert tr.system.fluid.solid_operator == "sc3" and tr.system.coupler.weighting == "B1"
-    assert res.n_injected > 0
+    assert res.provenance["psm_weighting"] == "B1" and res.provenance["solid_operator"] == "nebb"
+    assert tr.system.coupler.weighting == "B1" and res.n_injected > 0
+
+
+def test_sc3_trial_blows_up_on_a_small_box():
+    """Measured limitation, kept visible: with freely moving particles SC3 is unstable. In a fully
+    covered node the fluid's momentum relative to the solid is reflected every step (2ρu_s − j),
+    never damped, and the force it puts on the particle feeds back through u_s; the trial fails
+    its Mach health check within tens of steps (later for heavier particles). Should this start to
+    pass, the operator was changed or fixed: update the page and this test."""
+    from solver.trial.run import Trial
+    tr = Trial(_small_scene(solid_operator="sc3"), 7)
+    res = tr.run()
+    assert tr.system.fluid.solid_operator == "sc3"
+    assert res.provenance["solid_operator"] == "sc3"
+    assert res.status == "failed" and "Mach" in res.failure_reason and res.steps < 200, (
+        res.status, res.failure_reason, res.steps)
 
 
 _CAMPAIGN = """name: pv
@@ -226,3 +240,29 @@ def test_regression_sphere_drag_d6(variant):
     rec = sphere_drag(0.125, 6, 1.0, "bgk", weighting=w, solid_operator=o)
     assert abs(rec.details["rel_error"] - PINNED_D6[variant]) < PIN_TOL, rec.details["rel_error"]
     assert abs(rec.details["force_balance"]) < 1e-6
+
+
+# ------------------------------------------------------------------ the page's section, the CLI
+def test_page_section_orders_variants_and_names_the_best():
+    from analysis.psm_variants_page import section
+    recs = [{"resolution": d, "weighting": w, "solid_operator": o, "c": c, "error": e * s}
+            for (w, o, e) in (("B2", "nebb", -0.2), ("B2", "sc3", -0.1))
+            for d, s in ((6, 1.0), (8, 0.5)) for c in (0.027, 0.125)]
+    trials = [{"weighting": "B2", "solid_operator": "sc3", "status": "failed", "steps": 29,
+               "n_injected": 4, "failure_reason": "fluid lattice Mach number 0.8 exceeds 0.3"}]
+    text = "\n".join(section(recs, "clog bench accuracy --psm-variants", trials))
+    assert "- B2 + SC3: failed after 29 steps: fluid lattice Mach" in text
+    assert text.index("| B2 + SC3 | 6 |") < text.index("| B2 + NEBB (paper) | 6 |")
+    assert "Smallest worst |error| over the whole table: B2 + SC3 (0.100)" in text
+    assert "it falls with d/δx; the drag is too low" in text
+    assert section([], "x") == []
+
+
+@pytest.mark.parametrize("args,field", [(["--variants-json", "v.json"], "--variants-json"),
+                                        (["--reuse-cost"], "--reuse-cost"),
+                                        (["--psm-variants", "--variants-from", "v.json"], "--variants-from")])
+def test_bench_accuracy_variant_options_refuse_contradictions(tmp_path, args, field):
+    r = CliRunner().invoke(main, ["bench", "accuracy"] + [str(tmp_path / a) if a.endswith(".json") else a
+                                                          for a in args])
+    assert r.exit_code == 2 and field in r.output and "\n" not in r.output.strip(), r.output
+    assert list(tmp_path.iterdir()) == []

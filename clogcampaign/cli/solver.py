@@ -122,7 +122,8 @@ for name, (module, help_text) in benchmarks.items():
               help="With --errors-from: reuse its costs too (measure nothing of the grid).")
 @click.option("--psm-variants", "psm_variants", is_flag=True,
               help="Also run the PSM weighting/solid-operator sweep (sphere-array drag, B2/B1 × "
-                   "NEBB/SC3, d/δx 6, 8, 10, BGK τ 1; ≈ 6 min of one core) for the page.")
+                   "NEBB/SC3, d/δx 6, 8, 10, BGK τ 1, and one small-box trial each; ≈ 7 min of "
+                   "one core) for the page.")
 @click.option("--variants-json", "variants_json", type=click.Path(dir_okay=False), default=None,
               help="Write the PSM variant records (with --psm-variants).")
 @click.option("--variants-from", "variants_from", type=click.Path(dir_okay=False), default=None,
@@ -166,17 +167,19 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, re
         except (OSError, ValueError) as exc:
             raise CampaignError("--variants-from", f"{variants_from}: not a readable JSON file ({exc})")
         need = {"resolution", "weighting", "solid_operator", "c", "error"}
-        if not (isinstance(variants, list) and variants
-                and all(isinstance(r, dict) and need <= set(r) for r in variants)):
-            raise CampaignError("--variants-from", f"{variants_from}: must be a non-empty list of "
-                                                   f"records with keys {', '.join(sorted(need))}")
+        drag = variants.get("drag") if isinstance(variants, dict) else None
+        if not (isinstance(drag, list) and drag
+                and all(isinstance(r, dict) and need <= set(r) for r in drag)):
+            raise CampaignError("--variants-from", f"{variants_from}: must hold a non-empty list "
+                                                   f"'drag' of records with keys {', '.join(sorted(need))}")
     load0 = os.getloadavg()
     records = acc.run_accuracy(cases=cases, quick=quick, errors_from=old, configs=configs,
                                cost=not reuse_cost, progress=lambda s: click.echo(s, err=True))
     load = os.getloadavg()
     if psm_variants:
         from solver.verification import psm_variants as pv
-        variants = pv.run_variants(progress=lambda s: click.echo(s, err=True))
+        variants = {"drag": pv.run_variants(progress=lambda s: click.echo(s, err=True)),
+                    "trial": pv.run_trials(progress=lambda s: click.echo(s, err=True))}
         if variants_json:
             Path(variants_json).write_text(json.dumps(variants, indent=1, default=float))
     click.echo(ap.text_table(records))
@@ -196,7 +199,9 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, re
                 + (" --psm-variants" if psm_variants else "")
                 + (f" --variants-from {variants_from}" if variants_from else ""),
                 "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-                "commit": commit_with_dirty("solver"), "machine": machine_description(),
+                "commit": commit_with_dirty("solver"), "machine": machine_description() + (
+                    f" (this run; the reused costs are from the run that wrote {errors_from}, whose "
+                    "machine it does not record)" if reuse_cost else ""),
                 "cpu_count": os.cpu_count(),
                 "numba_threads_errors": ", ".join(map(str, threads_err)) or "not recorded",
                 "numba_threads_cost": (", ".join(map(str, sorted({

@@ -2,7 +2,8 @@
 (:func:`solver.verification.lbm.sphere_drag`, full size, linear ε) at d/δx 6, 8, 10, BGK τ 1, for
 the weightings B2 (Noble & Torczynski 1998, the paper's) and B1 (B = ε) and the solid operators
 NEBB (the paper's) and SC3 (Owen et al. 2011: the solid velocity in both equilibria), over the
-tabulated solid fractions c 0.027–0.216. Definitions: :mod:`solver.lbm.psm` (weightings),
+tabulated solid fractions c 0.027–0.216, and whether each survives a small-box coupled trial
+(freely moving particles). Definitions: :mod:`solver.lbm.psm` (weightings),
 :mod:`solver.lbm.psm_node` (operators). No I/O; ``clog bench accuracy --psm-variants`` runs it and
 puts the rows on the speed-vs-error page.
 """
@@ -55,6 +56,37 @@ def run_variants(resolutions=RESOLUTIONS, solid_fractions=SOLID_FRACTIONS, varia
                 out.append(r)
                 if progress:
                     progress(f"psm variant {w}+{o} d/dx={d} c={c:g}: {r['error']:+.4f}")
+    return out
+
+
+#: the small-box coupled trial of :func:`variant_trial` (the golden trial's narrow ridged cell at
+#: d/δx 6 with wall and pair adhesion, D̄ 3): whether a variant survives freely moving particles
+TRIAL_SCENE = dict(w_d=1.8, phi=0.3, St=0.3, Ad_w=4.0, Ad_p=1.0, resolution=6, h_d=3.0, l_d=6.0,
+                   ridge_count=1, stop_D=3.0)
+TRIAL_SEED = 7
+
+
+def variant_trial(weighting: str, solid_operator: str) -> dict:
+    """One small-box coupled trial (:data:`TRIAL_SCENE`) of a variant: {"weighting",
+    "solid_operator", "status", "failure_reason", "steps", "n_injected", "wall_s"}."""
+    from solver.trial.run import Scene, Trial
+    t0 = time.perf_counter()
+    res = Trial(Scene(**TRIAL_SCENE, psm_weighting=weighting, solid_operator=solid_operator),
+                TRIAL_SEED).run()
+    return {"weighting": weighting, "solid_operator": solid_operator, "status": res.status,
+            "failure_reason": res.failure_reason or "", "steps": int(res.steps),
+            "n_injected": int(res.n_injected), "wall_s": time.perf_counter() - t0}
+
+
+def run_trials(variants=VARIANTS, progress=None) -> list[dict]:
+    """:func:`variant_trial` for every variant; ``progress(str)`` per trial."""
+    out = []
+    for w, o in variants:
+        r = variant_trial(w, o)
+        out.append(r)
+        if progress:
+            progress(f"psm variant trial {w}+{o}: {r['status']} after {r['steps']} steps "
+                     f"{r['failure_reason']}")
     return out
 
 
