@@ -46,6 +46,11 @@ HYDRODYNAMIC_RADII = ("nominal", "calibrated")
 #: subgrid (exact w and a, interpolated bounce-back; refused under fidelity: paper).
 WALLS = ("bounce_back", "subgrid")
 
+#: ``scene.psm_weighting`` and ``scene.solid_operator``: the PSM variant (the paper's B2 + nebb, or
+#: B1 weighting B = ε, or the SC3 solid operator; only with fidelity: custom).
+PSM_WEIGHTINGS = ("B2", "B1")
+SOLID_OPERATORS = ("nebb", "sc3")
+
 
 def _tiers() -> dict:
     from solver.fidelity import TIERS

@@ -13,7 +13,8 @@ from solver.dem.materials import Material as _Material
 from solver.dlvo import DLVOConstants as _DLVOConstants
 from solver.errors import ParameterError as _ParameterError
 from solver.trial.run import Scene as _Scene
-from .axes import AXES, FIDELITIES, HYDRODYNAMIC_RADII, MODELS, WALLS, _tiers
+from .axes import (AXES, FIDELITIES, HYDRODYNAMIC_RADII, MODELS, PSM_WEIGHTINGS, SOLID_OPERATORS, WALLS,
+                   _tiers)
 
 
 class _Strict(BaseModel):
@@ -91,6 +92,8 @@ class SceneSpec(_Strict):
     fidelity: Literal[FIDELITIES] = "paper"  # type: ignore[valid-type]
     hydrodynamic_radius: Literal[HYDRODYNAMIC_RADII] = _Scene.hydrodynamic_radius  # type: ignore[valid-type]
     walls: Literal[WALLS] = _Scene.walls  # type: ignore[valid-type]
+    psm_weighting: Literal[PSM_WEIGHTINGS] = _Scene.psm_weighting  # type: ignore[valid-type]
+    solid_operator: Literal[SOLID_OPERATORS] = _Scene.solid_operator  # type: ignore[valid-type]
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 
@@ -128,6 +131,13 @@ class SceneSpec(_Strict):
                 "subgrid_paper",
                 "subgrid is refused under fidelity: paper (it keeps the paper's bounce-back "
                 "walls); allowed: bounce_back", {"field": "walls"})
+        for k, paper in (("psm_weighting", "B2"), ("solid_operator", "nebb")):
+            if getattr(self, k) != paper and self.fidelity in _tiers():
+                raise PydanticCustomError(
+                    "psm_variant_tier",
+                    "{given} is refused under fidelity: {tier} (a named tier keeps the paper's "
+                    "PSM, B2 + nebb); use fidelity: custom",
+                    {"field": k, "given": getattr(self, k), "tier": self.fidelity})
         if self.collision == "bgk" and self.tau != 1.0:
             # BGK's wall location and viscosity-dependent error are tau dependent; docs/design.md
             # §4 uses TRT for tau != 1.

@@ -115,6 +115,7 @@ class Trial:
         fluid = Fluid(cell.shape, scene.tau, collision=scene.collision,
                       body_force=(0.0, 0.0, der["G_lu"]), solid=cell.solid, dtype=dtype,
                       psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0,
+                      solid_operator=scene.solid_operator, weighting=scene.psm_weighting,
                       wall_fractions=cell.wall_fractions())
         self.mass0 = None
         rb = cell.ridge_boxes
@@ -393,7 +394,9 @@ class Trial:
                         "apply_torque": self.scene.apply_torque, "mapping": self.scene.mapping,
                         "hydrodynamic_radius": self.scene.hydrodynamic_radius,
                         "radius_offset_lu": float(self.scene.radius_offset_lu),
-                        "walls": self.scene.walls},
+                        "walls": self.scene.walls,
+                        "psm_weighting": self.scene.psm_weighting,
+                        "solid_operator": self.scene.solid_operator},
             arch=arch, arches=self.arches.summary(),
         )
 
