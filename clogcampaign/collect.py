@@ -57,6 +57,7 @@ def fidelity_attrs(spec: CampaignSpec, budget_path: Path | None = None) -> dict:
         return {"fidelity_budget": "not applicable (synthetic model)"}
     out = {"numerics_resolution": int(sc.resolution), "numerics_collision": str(sc.collision),
            "numerics_tau": float(sc.tau), "numerics_precision": str(sc.precision),
+           "numerics_backend": str(sc.backend),
            "numerics_hydrodynamic_radius": str(sc.hydrodynamic_radius)}
     if sc.hydrodynamic_radius == "calibrated" and spec.model != "synthetic-logistic":
         from .hydro_radius import radius_offset

@@ -43,8 +43,14 @@ def select_point(spec, assignments):
     raise CampaignError("--point", "no grid point has these values together (zipped axes move together)")
 
 
-def run_single(file, assignments, trial_index, vtk_dir=None, every=1000):
+def run_single(file, assignments, trial_index, vtk_dir=None, every=1000, backend=None):
+    """One trial of a campaign point; ``backend`` (cpu/cuda) replaces the scene's for this run."""
     spec, _ = load_campaign(file)
+    if backend is not None:
+        spec = spec.model_copy(update={"scene": spec.scene.model_copy(update={"backend": backend})})
+    if spec.model == "lbm-dem":   # refused before anything runs or is written
+        from solver.backend import require
+        require(spec.scene.backend, "--backend" if backend is not None else "scene.backend")
     if spec.sampling.mode == "adaptive":
         raise CampaignError("sampling", "clog trial needs a grid campaign (mode: grid); an adaptive "
                             "campaign's φ̄ and trials come from its rounds (clog status shows them)")

@@ -105,6 +105,9 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
                 raise CampaignError("--slurm", "dask-jobqueue is not installed; pip install '.[dask]'") from None
     from ..plan import derive_all
     derive_all(spec)  # impossible parameters are refused before anything is written
+    if spec.model == "lbm-dem" and executor == "local":   # dask workers check on their hosts
+        from solver.backend import require
+        require(spec.scene.backend, "scene.backend")
     st = store_for(spec, store)
     mode = st.check_campaign(text, force_new=force_new)
     st.create(text, mode)

@@ -10,6 +10,9 @@ import click
 from ..errors import CampaignError
 from .common import main, user_errors
 
+#: solver.backend.BACKENDS, spelled out so that `clog --help` does not import the solver
+BACKENDS = ("cpu", "cuda")
+
 
 @main.command()
 @click.option("--quick", is_flag=True, help="Only the quick cases.")
@@ -57,12 +60,15 @@ def verify(quick, group, json_path, plots_dir):
               help="Write ParaView output (particles .vtu, fluid .vti, trial.pvd) here.")
 @click.option("--every", type=click.IntRange(1), default=1000, show_default=True,
               help="LBM steps between VTK snapshots.")
+@click.option("--backend", type=click.Choice(BACKENDS), default=None,
+              help="Run the LBM and the coupling here instead of on the campaign's scene.backend "
+                   "(cuda: the cuda extra and an NVIDIA device; docs/gpu.md).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 @user_errors
-def trial(file, assignments, trial_index, vtk_dir, every, json_path):
+def trial(file, assignments, trial_index, vtk_dir, every, backend, json_path):
     """Run one trial of a campaign point (optionally with VTK output) and print its outcome."""
     from ..single import run_single
-    rec, info = run_single(file, assignments, trial_index, vtk_dir, every)
+    rec, info = run_single(file, assignments, trial_index, vtk_dir, every, backend=backend)
     for k, v in info.items():
         click.echo(f"{k}: {v}")
     keys = ("status", "clogged", "failure_reason", "D_clog", "t_clog", "D_end", "t_end",

@@ -87,6 +87,8 @@ class SceneSpec(_Strict):
     tau: float = Field(_Scene.tau, gt=0.5, description="LBM relaxation time (ν* = (τ − ½)/3)")
     collision: Literal["bgk", "trt"] = _Scene.collision
     precision: Literal["f64", "f32"] = _Scene.precision
+    backend: Literal["cpu", "cuda"] = Field(_Scene.backend, description="where the LBM and the "
+                                            "coupling run: cpu, or cuda (the cuda extra and a device)")
     stop_D: float = Field(_Scene.stop_D, gt=0, description="stop distance D̄ (3.1)")
     fidelity: Literal[FIDELITIES] = "paper"  # type: ignore[valid-type]
     hydrodynamic_radius: Literal[HYDRODYNAMIC_RADII] = _Scene.hydrodynamic_radius  # type: ignore[valid-type]

@@ -24,7 +24,7 @@ def scene_differences(scene: SceneSpec) -> list[str]:
     """The scene keys (geometry, stop_D, constants; not the tier's numerics) whose values differ
     from the paper's scene (the SceneSpec defaults), as ``"key=value (paper value)"``.
     An empty list means the full paper scene; otherwise the scene is *reduced*."""
-    skip = {"fidelity", "resolution", "collision", "tau", "precision", "hydrodynamic_radius"}
+    skip = {"fidelity", "resolution", "collision", "tau", "precision", "backend", "hydrodynamic_radius"}
     paper = _flat(SceneSpec().model_dump())
     mine = _flat(scene.model_dump())
     return [f"{k}={mine[k]!r} (paper {paper[k]!r})" for k in paper

@@ -66,6 +66,7 @@ from solver.trial.arch import arch_census
 from solver.dem import DEM, DEMParams, Geometry, make_state
 from solver.errors import ParameterError
 from solver.lbm.fluid import Fluid
+from solver import backend as _backend
 from solver.coupling.system import CoupledSystem
 from solver.trial.scene import Scene, poiseuille_profile  # noqa: F401  (re-exported)
 from solver.trial.result import TrialResult  # noqa: F401  (re-exported)
@@ -90,6 +91,7 @@ class Trial:
     def __init__(self, scene: Scene, seed: int):
         if not isinstance(scene, Scene):
             raise ParameterError("scene", f"expected solver.Scene, got {type(scene).__name__}")
+        _backend.require(scene.backend)
         self.scene = scene
         self.seed = int(seed)
         der = scene.derived

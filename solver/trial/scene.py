@@ -15,6 +15,7 @@ from solver.trial import derive as _scene
 from solver.trial.injection import PHI_CAP
 from solver.coupling.units import LatticeUnits
 from solver.dem import Material
+from solver import backend as _backend
 from solver import fidelity as _fidelity
 from solver.errors import ParameterError
 from solver.lbm import geometry as _geometry
@@ -65,6 +66,7 @@ class Scene:
     tau: float = 1.0
     collision: str = "bgk"
     precision: str = "f64"
+    backend: str = "cpu"          # where the LBM and the coupling run: cpu or cuda (solver.backend)
     stop_D: float = 200.0
     fidelity: str | None = None   # tier name; None: the tier these numerics are, else "custom"
     dlvo: _dlvo.DLVOConstants = _dlvo.DLVOConstants()
@@ -107,6 +109,7 @@ class Scene:
             raise ParameterError("collision", f"must be 'bgk' or 'trt', got {self.collision!r}")
         if self.precision not in ("f64", "f32"):
             raise ParameterError("precision", f"must be 'f64' or 'f32', got {self.precision!r}")
+        _backend.check_name(self.backend)
         if self.mapping not in ("linear", "exact"):
             raise ParameterError("mapping", f"must be 'linear' or 'exact', got {self.mapping!r}")
         if self.init_flow not in ("poiseuille", "rest"):
@@ -178,7 +181,7 @@ class Scene:
             ridge_length_d=float(s.ridge.length_d), ridge_profile=str(s.ridge.profile),
             density_ratio=float(s.density_ratio), rho_f=float(s.rho_f), nu=float(s.nu),
             tau=float(s.tau), collision=str(s.collision), precision=str(s.precision),
-            stop_D=float(s.stop_D), fidelity=str(s.fidelity),
+            backend=str(getattr(s, "backend", cls.backend)), stop_D=float(s.stop_D), fidelity=str(s.fidelity),
             hydrodynamic_radius=str(getattr(s, "hydrodynamic_radius", "nominal")),
             dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
