@@ -12,7 +12,7 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,dask]'
+	$(BIN)/python -m pip install --quiet -e '.[test,dask,cuda]'
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
@@ -35,7 +35,7 @@ test-browser: install $(BROWSER_STAMP)
 $(BROWSER_STAMP): pyproject.toml
 	@command -v chromium >/dev/null || { apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium >/dev/null; }
-	$(BIN)/python -m pip install --quiet -e '.[test,dask,browser]'
+	$(BIN)/python -m pip install --quiet -e '.[test,dask,cuda,browser]'
 	@rm -f $(VENV)/.browser-*
 	@touch $@
 
