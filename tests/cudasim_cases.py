@@ -102,6 +102,59 @@ def psm_step(dtype, superposition=False):
     return worst
 
 
+def _coupled_pair(dtype, shape=(8, 8, 8), method="linear"):
+    """The same three particles (two with overlapping node sets, one wrapping in y and z, one
+    reaching a wall layer) in a box with solid layers at x = 0 and nx − 1, on both backends."""
+    from solver.coupling.cuda_system import CudaCoupledSystem
+    from solver.coupling.system import CoupledSystem
+    from solver.coupling.units import LatticeUnits
+    from solver.dem import DEM, DEMParams, Geometry, make_state
+    from solver.lbm.cuda_fluid import CudaFluid
+    from solver.lbm.fluid import Fluid
+    R_lu, d = 1.8, 5e-6
+    dx = d / (2 * R_lu)
+    dt = (1.0 / 6.0) * dx * dx / 1e-6
+    units = LatticeUnits(dx, dt, 1000.0)
+    solid = np.zeros(shape, np.uint8)
+    solid[0] = 1
+    solid[-1] = 1
+    pos = np.array([[2.5, 3.0, 3.0], [5.5, 4.5, 4.5], [4.0, 7.6, 0.3]]) * dx
+    vel = np.array([[1e-3, 0.0, 4e-3], [-2e-3, 1e-3, 2e-3], [0.0, 0.0, 5e-3]])
+    omega = np.array([[0.0, 2e4, 0.0], [1e4, 0.0, -1e4], [0.0, 0.0, 3e4]])
+    out = []
+    for Fl, Sys in ((Fluid, CoupledSystem), (CudaFluid, CudaCoupledSystem)):
+        st = make_state(pos, d / 2, 3500.0, velocity=vel)
+        st.omega[...] = omega
+        fl = Fl(shape, 1.0, collision="bgk", body_force=(0.0, 0.0, 2e-6), solid=solid, dtype=dtype,
+                psm=True)
+        f = _perturbed(shape, dtype, 4, u_amp=0.005)
+        if Fl is Fluid:
+            for i in range(Q):
+                fl.f[i][...] = f[i]
+        else:
+            fl.set_populations(f)
+        dem = DEM(st, DEMParams(), Geometry(shape[0] * dx, shape[1] * dx, shape[2] * dx))
+        out.append(Sys(fl, dem, units, o_x=0, n_sub=2, method=method, apply_torque=True))
+    return out
+
+
+def coupled_step(dtype, method="linear", steps=3):
+    """Coupled steps on both backends: the largest relative difference of the hydrodynamic
+    force and torque per particle (to the largest CPU value), of ε, and of the populations."""
+    cpu, gpu = _coupled_pair(dtype, method=method)
+    worst = 0.0
+    for _ in range(steps):
+        cpu.step(1)
+        gpu.step(1)
+        for a, b in ((cpu.hydro_force_si, gpu.hydro_force_si), (cpu.hydro_torque_si, gpu.hydro_torque_si)):
+            assert np.abs(a).max() > 0
+            worst = max(worst, float(np.abs(b - a).max() / np.abs(a).max()))
+        worst = max(worst, float(np.abs(gpu.solid_fraction() - cpu.solid_fraction()).max()))
+        worst = max(worst, _rel(cpu.fluid, gpu.fluid))
+    assert gpu.bytes_to_device == 3 * 80 and gpu.bytes_to_host == 3 * 48
+    return worst
+
+
 CASES = {
     "fluid_bgk_f64": lambda: fluid_step(np.float64, "bgk"),
     "fluid_trt_f64": lambda: fluid_step(np.float64, "trt"),
@@ -111,6 +164,9 @@ CASES = {
     "psm_f64": lambda: psm_step(np.float64),
     "psm_f32": lambda: psm_step(np.float32),
     "psm_superposition_f64": lambda: psm_step(np.float64, superposition=True),
+    "coupled_f64": lambda: coupled_step(np.float64),
+    "coupled_f32": lambda: coupled_step(np.float32, steps=2),
+    "coupled_exact_f64": lambda: coupled_step(np.float64, method="exact", steps=1),
 }
 
 

@@ -238,6 +238,33 @@ class CoupledSystem:
         self._map = None
         self._map_on_fluid = False
 
+    def _map_and_scatter(self, s, live) -> None:
+        """Steps 1-2 for the present particles ``live`` of state ``s``: build the node map,
+        scatter B and u_s into the fluid, set the PSM line flags."""
+        u = self.units
+        fluid = self.fluid
+        if len(live):
+            pos_lu = s.position[live] / u.dx_si
+            m = build_node_map(pos_lu, self._lattice_radius(s.radius[live]), self.grid,
+                               method=self.method, n_sub=self.exact_n_sub, solid_mask=fluid.solid,
+                               wall_lines=self._wall_lines)
+            vel_lu = s.velocity[live] * (u.dt_si / u.dx_si)
+            om_lu = s.omega[live] * u.dt_si
+            self.coupler.scatter(m, vel_lu, om_lu, fluid.B, fluid.us)
+            self._map = m
+            self._map_on_fluid = True
+            fluid.mark_psm_lines(m.seg_base // self.grid.nz)
+        else:
+            fluid.mark_psm_lines(np.zeros(0, dtype=np.int64))
+
+    def _gather(self, live):
+        """Step 4: (force, torque) per present particle, lattice units, (n, 3) each; B, u_s and
+        the workspace cleared at the map's nodes in the same pass."""
+        fluid = self.fluid
+        F_lu, T_lu = self.coupler.gather_and_clear(self._map, fluid.force, fluid.B, fluid.us)
+        self._map_on_fluid = False
+        return F_lu, T_lu
+
     def step(self, n: int = 1) -> np.ndarray:
         """Advance ``n`` coupled LBM steps (module docstring); indices removed at the outlet."""
         removed = []
@@ -256,19 +283,7 @@ class CoupledSystem:
         live = np.flatnonzero(s.alive)
         # 1-2: clear the previous map, build and scatter this step's
         self._clear_map()
-        if len(live):
-            pos_lu = s.position[live] / u.dx_si
-            m = build_node_map(pos_lu, self._lattice_radius(s.radius[live]), self.grid,
-                               method=self.method, n_sub=self.exact_n_sub, solid_mask=fluid.solid,
-                               wall_lines=self._wall_lines)
-            vel_lu = s.velocity[live] * (u.dt_si / u.dx_si)
-            om_lu = s.omega[live] * u.dt_si
-            self.coupler.scatter(m, vel_lu, om_lu, fluid.B, fluid.us)
-            self._map = m
-            self._map_on_fluid = True
-            fluid.mark_psm_lines(m.seg_base // self.grid.nz)
-        else:
-            fluid.mark_psm_lines(np.zeros(0, dtype=np.int64))
+        self._map_and_scatter(s, live)
         if timing:
             t1 = time.perf_counter()
             self.timers["map"] += t1 - tk
@@ -283,8 +298,7 @@ class CoupledSystem:
         self.hydro_force_si[...] = 0.0
         self.hydro_torque_si[...] = 0.0
         if len(live):
-            F_lu, T_lu = self.coupler.gather_and_clear(self._map, fluid.force, fluid.B, fluid.us)
-            self._map_on_fluid = False
+            F_lu, T_lu = self._gather(live)
             self.hydro_force_si[live] = F_lu * u.force_scale
             self.hydro_torque_si[live] = T_lu * u.torque_scale
         f_ext = self.hydro_force_si.copy()
@@ -324,14 +338,10 @@ class CoupledSystem:
         if f.shape != (len(self.fluid.f),) + self.fluid.shape or f.dtype != self.fluid.dtype:
             raise ParameterError("checkpoint", "fluid populations do not match this lattice")
         self._clear_map()
-        for i, fi in enumerate(self.fluid.f):
-            fi[...] = f[i]
+        self._load_fluid(d)
         self.fluid.parity = int(d["fluid_parity"])
         self.fluid.time = int(d["fluid_time"])
         self.fluid.body_force = np.array(d["body_force"], dtype=np.float64)
-        self.fluid.B[...] = 0.0
-        self.fluid.us[...] = 0.0
-        self.fluid.mark_psm_lines(np.zeros(0, dtype=np.int64))
         self.dem.state = ParticleState(**{k: np.array(v) for k, v in d["dem_state"].items()},
                                        forces_valid=bool(d["forces_valid"]))
         self.dem.t = float(d["dem_t"])
@@ -339,3 +349,11 @@ class CoupledSystem:
         self.n_steps = int(d["n_steps"])
         self.hydro_force_si = np.array(d["hydro_force_si"])
         self.hydro_torque_si = np.array(d["hydro_torque_si"])
+
+    def _load_fluid(self, d: dict) -> None:
+        """The checkpoint's populations into the fluid; B and u_s zero, no PSM lines."""
+        for i, fi in enumerate(self.fluid.f):
+            fi[...] = d["fluid_f"][i]
+        self.fluid.B[...] = 0.0
+        self.fluid.us[...] = 0.0
+        self.fluid.mark_psm_lines(np.zeros(0, dtype=np.int64))

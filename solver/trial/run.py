@@ -84,6 +84,15 @@ class _Failed(Exception):
     pass
 
 
+def _backend_classes(backend: str):
+    """(fluid class, coupled-system class) of a backend (solver.backend)."""
+    if backend == "cuda":
+        from solver.coupling.cuda_system import CudaCoupledSystem
+        from solver.lbm.cuda_fluid import CudaFluid
+        return CudaFluid, CudaCoupledSystem
+    return Fluid, CoupledSystem
+
+
 class Trial:
     """A trial's full state; :func:`run_trial` is ``Trial(scene, seed).run(...)``. Exposed so
     tests and verification can reach into the system (e.g. force a blow-up) before running."""
@@ -111,7 +120,8 @@ class Trial:
             u0 = np.zeros((3,) + cell.shape)
             u0[2] = prof[:, None, None]
             u0[:, cell.solid.astype(bool)] = 0.0
-        fluid = Fluid(cell.shape, scene.tau, collision=scene.collision,
+        FluidOf, SystemOf = _backend_classes(scene.backend)
+        fluid = FluidOf(cell.shape, scene.tau, collision=scene.collision,
                       body_force=(0.0, 0.0, der["G_lu"]), solid=cell.solid, dtype=dtype,
                       psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0)
         self.mass0 = None
@@ -122,7 +132,7 @@ class Trial:
         state = make_state(np.zeros((0, 3)), self.R, scene.material().density)
         dem = DEM(state, params, geom)
         bf = np.array([0.0, 0.0, der["G_si"]]) if scene.pressure_force else None
-        self.system = CoupledSystem(fluid, dem, u, o_x=cell.origin_x, n_sub=der["n_sub"],
+        self.system = SystemOf(fluid, dem, u, o_x=cell.origin_x, n_sub=der["n_sub"],
                                     method=scene.mapping, apply_torque=scene.apply_torque,
                                     body_force_per_volume_si=bf,
                                     radius_offset_lu=scene.radius_offset_lu)
