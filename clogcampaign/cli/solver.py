@@ -101,14 +101,30 @@ benchmarks = {  # name: (module with run_benchmark(quick) -> list[dict], help)
               "same run."),
 }
 
+#: benchmarks with a CUDA backend version: name -> module (docs/gpu.md)
+cuda_benchmarks = {"lbm": "solver.lbm.cuda_bench", "trial": "solver.coupling.cuda_bench"}
+
+
 def _bench_command(name, module, help_text):
-    @bench.command(name, help=help_text)
+    cuda_module = cuda_benchmarks.get(name)
+
     @click.option("--quick", is_flag=True)
     @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
     @user_errors
-    def command(quick, json_path):
+    def command(quick, json_path, backend="cpu"):
         import importlib
-        _bench_out(importlib.import_module(module).run_benchmark(quick=quick), json_path)
+        if backend == "cuda":
+            from solver.backend import require
+            require("cuda", "--backend")
+        mod = cuda_module if backend == "cuda" else module
+        _bench_out(importlib.import_module(mod).run_benchmark(quick=quick), json_path)
+
+    if cuda_module is not None:
+        command = click.option(
+            "--backend", type=click.Choice(BACKENDS), default="cpu", show_default=True,
+            help="cuda: the CUDA backend's version of this benchmark, with the device's copy "
+                 "bandwidth measured in the same run (docs/gpu.md).")(command)
+    bench.command(name, help=help_text)(command)
 
 for name, (module, help_text) in benchmarks.items():
     _bench_command(name, module, help_text)
