@@ -63,6 +63,7 @@ def fidelity_attrs(spec: CampaignSpec, budget_path: Path | None = None) -> dict:
         return {"fidelity_budget": "not applicable (synthetic model)"}
     out = {"numerics_resolution": int(sc.resolution), "numerics_collision": str(sc.collision),
            "numerics_tau": float(sc.tau), "numerics_precision": str(sc.precision),
+           "numerics_backend": str(sc.backend),
            "numerics_hydrodynamic_radius": str(sc.hydrodynamic_radius),
            "numerics_walls": str(sc.walls),
            "numerics_psm_weighting": str(sc.psm_weighting),

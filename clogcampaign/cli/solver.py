@@ -10,6 +10,9 @@ import click
 from ..errors import CampaignError
 from .common import main, user_errors
 
+#: solver.backend.BACKENDS, spelled out so that `clog --help` does not import the solver
+BACKENDS = ("cpu", "cuda")
+
 
 @main.command()
 @click.option("--quick", is_flag=True, help="Only the quick cases.")
@@ -64,12 +67,15 @@ def verify(quick, group, names, json_path, plots_dir):
               help="Write ParaView output (particles .vtu, fluid .vti, trial.pvd) here.")
 @click.option("--every", type=click.IntRange(1), default=1000, show_default=True,
               help="LBM steps between VTK snapshots.")
+@click.option("--backend", type=click.Choice(BACKENDS), default=None,
+              help="Run the LBM and the coupling here instead of on the campaign's scene.backend "
+                   "(cuda: the cuda extra and an NVIDIA device; docs/gpu.md).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 @user_errors
-def trial(file, assignments, trial_index, vtk_dir, every, json_path):
+def trial(file, assignments, trial_index, vtk_dir, every, backend, json_path):
     """Run one trial of a campaign point (optionally with VTK output) and print its outcome."""
     from ..single import run_single
-    rec, info = run_single(file, assignments, trial_index, vtk_dir, every)
+    rec, info = run_single(file, assignments, trial_index, vtk_dir, every, backend=backend)
     for k, v in info.items():
         click.echo(f"{k}: {v}")
     keys = ("status", "clogged", "failure_reason", "D_clog", "t_clog", "D_end", "t_end",
@@ -102,14 +108,30 @@ benchmarks = {  # name: (module with run_benchmark(quick) -> list[dict], help)
               "same run."),
 }
 
+#: benchmarks with a CUDA backend version: name -> module (docs/gpu.md)
+cuda_benchmarks = {"lbm": "solver.lbm.cuda_bench", "trial": "solver.coupling.cuda_bench"}
+
+
 def _bench_command(name, module, help_text):
-    @bench.command(name, help=help_text)
+    cuda_module = cuda_benchmarks.get(name)
+
     @click.option("--quick", is_flag=True)
     @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
     @user_errors
-    def command(quick, json_path):
+    def command(quick, json_path, backend="cpu"):
         import importlib
-        _bench_out(importlib.import_module(module).run_benchmark(quick=quick), json_path)
+        if backend == "cuda":
+            from solver.backend import require
+            require("cuda", "--backend")
+        mod = cuda_module if backend == "cuda" else module
+        _bench_out(importlib.import_module(mod).run_benchmark(quick=quick), json_path)
+
+    if cuda_module is not None:
+        command = click.option(
+            "--backend", type=click.Choice(BACKENDS), default="cpu", show_default=True,
+            help="cuda: the CUDA backend's version of this benchmark, with the device's copy "
+                 "bandwidth measured in the same run (docs/gpu.md).")(command)
+    bench.command(name, help=help_text)(command)
 
 for name, (module, help_text) in benchmarks.items():
     _bench_command(name, module, help_text)

@@ -67,6 +67,7 @@ from solver.trial.arch_track import ARCH_EVERY_D, ArchTimeline, observe_arches
 from solver.dem import DEM, DEMParams, Geometry, make_state
 from solver.errors import ParameterError
 from solver.lbm.fluid import Fluid
+from solver import backend as _backend
 from solver.coupling.system import CoupledSystem
 from solver.trial.scene import Scene, poiseuille_profile  # noqa: F401  (re-exported)
 from solver.trial.result import TrialResult  # noqa: F401  (re-exported)
@@ -84,6 +85,15 @@ class _Failed(Exception):
     pass
 
 
+def _backend_classes(backend: str):
+    """(fluid class, coupled-system class) of a backend (solver.backend)."""
+    if backend == "cuda":
+        from solver.coupling.cuda_system import CudaCoupledSystem
+        from solver.lbm.cuda_fluid import CudaFluid
+        return CudaFluid, CudaCoupledSystem
+    return Fluid, CoupledSystem
+
+
 class Trial:
     """A trial's full state; :func:`run_trial` is ``Trial(scene, seed).run(...)``. Exposed so
     tests and verification can reach into the system (e.g. force a blow-up) before running."""
@@ -91,6 +101,7 @@ class Trial:
     def __init__(self, scene: Scene, seed: int):
         if not isinstance(scene, Scene):
             raise ParameterError("scene", f"expected solver.Scene, got {type(scene).__name__}")
+        _backend.require(scene.backend)
         self.scene = scene
         self.seed = int(seed)
         der = scene.derived
@@ -112,7 +123,8 @@ class Trial:
             u0 = np.zeros((3,) + cell.shape)
             u0[2] = prof[:, None, None]
             u0[:, cell.solid.astype(bool)] = 0.0
-        fluid = Fluid(cell.shape, scene.tau, collision=scene.collision,
+        FluidOf, SystemOf = _backend_classes(scene.backend)
+        fluid = FluidOf(cell.shape, scene.tau, collision=scene.collision,
                       body_force=(0.0, 0.0, der["G_lu"]), solid=cell.solid, dtype=dtype,
                       psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0,
                       solid_operator=scene.solid_operator, weighting=scene.psm_weighting,
@@ -125,7 +137,7 @@ class Trial:
         state = make_state(np.zeros((0, 3)), self.R, scene.material().density)
         dem = DEM(state, params, geom)
         bf = np.array([0.0, 0.0, der["G_si"]]) if scene.pressure_force else None
-        self.system = CoupledSystem(fluid, dem, u, o_x=cell.origin_x, n_sub=der["n_sub"],
+        self.system = SystemOf(fluid, dem, u, o_x=cell.origin_x, n_sub=der["n_sub"],
                                     method=scene.mapping, apply_torque=scene.apply_torque,
                                     body_force_per_volume_si=bf,
                                     radius_offset_lu=scene.radius_offset_lu)

@@ -15,6 +15,7 @@ from solver.trial import derive as _scene
 from solver.trial.injection import PHI_CAP
 from solver.coupling.units import LatticeUnits
 from solver.dem import Material
+from solver import backend as _backend
 from solver import fidelity as _fidelity
 from solver.errors import ParameterError
 from solver.lbm import geometry as _geometry
@@ -44,7 +45,8 @@ def poiseuille_profile(x, width: float, v_mean: float):
 #: as it was: at that value a field stays out of :meth:`Scene.identity`, so a checkpoint written
 #: before the field existed still resumes (the campaign side's counterpart for trial identities is
 #: ``clogcampaign.expand.LATE_SCENE_KEYS``).
-LATE_FIELDS: dict = {"walls": "bounce_back", "psm_weighting": "B2", "solid_operator": "nebb"}
+LATE_FIELDS: dict = {"walls": "bounce_back", "psm_weighting": "B2", "solid_operator": "nebb",
+                     "backend": "cpu"}
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,7 @@ class Scene:
     tau: float = 1.0
     collision: str = "bgk"
     precision: str = "f64"
+    backend: str = "cpu"          # where the LBM and the coupling run: cpu or cuda (solver.backend)
     stop_D: float = 200.0
     fidelity: str | None = None   # tier name; None: the tier these numerics are, else "custom"
     dlvo: _dlvo.DLVOConstants = _dlvo.DLVOConstants()
@@ -127,6 +130,7 @@ class Scene:
             raise ParameterError("collision", f"must be 'bgk' or 'trt', got {self.collision!r}")
         if self.precision not in ("f64", "f32"):
             raise ParameterError("precision", f"must be 'f64' or 'f32', got {self.precision!r}")
+        _backend.check_name(self.backend)
         if self.mapping not in ("linear", "exact"):
             raise ParameterError("mapping", f"must be 'linear' or 'exact', got {self.mapping!r}")
         if self.init_flow not in ("poiseuille", "rest"):
@@ -139,6 +143,7 @@ class Scene:
         tier = _fidelity.tier_of(self.resolution, self.collision, self.tau, self.precision)
         if self._check_psm_variant():
             tier = None                       # a PSM variant is no tier's numerics
+        self._check_backend_numerics()
         if self.hydrodynamic_radius == "calibrated":
             if self.fidelity in _fidelity.TIERS:
                 raise ParameterError("hydrodynamic_radius", f"calibrated is refused under the "
@@ -180,6 +185,16 @@ class Scene:
             if self.collision != "bgk" or self.tau != 1.0:
                 raise ParameterError("walls", "subgrid needs collision bgk with tau 1, got "
                                               f"{self.collision} tau {self.tau:g}; allowed: bounce_back")
+    def _check_backend_numerics(self):
+        """The cuda backend runs the paper's PSM (B2 + nebb) and halfway bounce-back walls only
+        (solver.lbm.cuda_kernels); a variant there is refused, naming its field."""
+        if self.backend == "cpu":
+            return
+        for name, paper in (("psm_weighting", "B2"), ("solid_operator", "nebb"), ("walls", "bounce_back")):
+            if getattr(self, name) != paper:
+                raise ParameterError(name, f"{getattr(self, name)} does not run on backend "
+                                           f"{self.backend}; allowed there: {paper}")
+
     def _check_psm_variant(self) -> bool:
         """Check psm_weighting and solid_operator; True when either is not the paper's."""
         for name, allowed in (("psm_weighting", PSM_WEIGHTINGS), ("solid_operator", SOLID_OPERATORS)):
@@ -226,7 +241,7 @@ class Scene:
             ridge_length_d=float(s.ridge.length_d), ridge_profile=str(s.ridge.profile),
             density_ratio=float(s.density_ratio), rho_f=float(s.rho_f), nu=float(s.nu),
             tau=float(s.tau), collision=str(s.collision), precision=str(s.precision),
-            stop_D=float(s.stop_D), fidelity=str(s.fidelity),
+            backend=str(getattr(s, "backend", cls.backend)), stop_D=float(s.stop_D), fidelity=str(s.fidelity),
             hydrodynamic_radius=str(getattr(s, "hydrodynamic_radius", "nominal")),
             walls=str(getattr(s, "walls", "bounce_back")),
             psm_weighting=str(getattr(s, "psm_weighting", cls.psm_weighting)),
