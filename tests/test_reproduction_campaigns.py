@@ -27,17 +27,20 @@ def test_full_campaigns_are_the_paper_scene_at_the_paper_tier(f):
 
 def test_local_campaigns_reduce_only_in_the_direction_their_claims_allow_and_fit_the_budget():
     claims = load_claims(ROOT / "claims.yaml")
-    by_campaign = {c: cl for cl in claims.claims for c in cl.campaigns}
     hours = 0.0
     for f in LOCAL:
         spec, _ = load_campaign(f)
         bias = scene_bias(scene_differences(spec.scene))
         assert bias.reduced and not bias.unknown and bias.raises != bias.lowers, f.name
-        cl = by_campaign[spec.name]
-        clogging = [r for r in claims.rules[cl.id] if r.direction == "clogging"]
-        no_clog = [r for r in claims.rules[cl.id] if r.direction == "no_clogging"]
-        # a reduction that lowers P serves clogging rules; one that raises P, no-clogging rules
-        assert (clogging if bias.lowers else no_clog), f.name
+        # a campaign can serve several claims (P and arch size); some of its P rules must be of the
+        # direction its reduction cannot fake (a reduction that lowers P serves clogging rules, one
+        # that raises P no-clogging rules; the others read "not decided by this scene", and trend
+        # rules such as arch size read as provisional)
+        rules = [r for cl in claims.claims if spec.name in cl.campaigns for r in claims.rules[cl.id]]
+        p_rules = [r for r in rules if r.direction in ("clogging", "no_clogging")]
+        assert p_rules, f.name
+        want = "clogging" if bias.lowers else "no_clogging"
+        assert any(r.direction == want for r in p_rules), f.name
         _, rows = plan_table(spec)
         hours += sum(r["est_trial_s"] for r in rows) * spec.trials / 3600
     assert LOCAL and hours <= 8.0
