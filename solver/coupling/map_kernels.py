@@ -4,6 +4,8 @@ the near flags, Σε, scatter of B and u_s, gather of force and torque, and clea
 purpose (docs/perf-notes.md); lattice units throughout."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -15,8 +17,8 @@ __all__ = ["_gather_into", '_irange', '_wrap', '_segments', '_build', '_expand',
 @njit(cache=True)
 def _irange(c, R, off, n, wrap):
     """Index range [lo, hi] of node centres (i + 0.5 − off) within c ± (R + 1); clipped if not wrap."""
-    lo = int(np.ceil(c - R - 1.5 + off))
-    hi = int(np.floor(c + R + 0.5 + off))
+    lo = int(math.ceil(c - R - 1.5 + off))       # math, not np: numba-cuda has no scalar np.ceil/floor
+    hi = int(math.floor(c + R + 0.5 + off))
     if not wrap:
         if lo < 0:
             lo = 0

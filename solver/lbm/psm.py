@@ -94,7 +94,7 @@ def eps_node(dx, dy, dz, R, method, nsub):
     classified without sampling). Lattice units. The one definition the coupling's mapping and
     the verification helpers below both use.
     """
-    r = np.sqrt(dx * dx + dy * dy + dz * dz)
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)      # math, not np: numba-cuda has no scalar np.sqrt
     if method == 0:
         return eps_linear(r, R)
     if r + _HALF_DIAG <= R:
