@@ -35,8 +35,10 @@ claims:
 def test_shipped_claims_file_validates_and_names_every_reproduction_campaign():
     claims = load_claims(ROOT / "campaigns/reproduction/claims.yaml")
     from clogcampaign.spec import load_campaign
-    names = {load_campaign(f)[0].name for f in (ROOT / "campaigns/reproduction").rglob("*.yaml")
-             if f.name != "claims.yaml"}
+    # the reproduction campaigns, and the reference-case study's paper-tier campaign (claim 1's
+    # scene exactly: paper tier, full scene, w/d 1.8, G 8 MPa/m, phi 0.07)
+    files = [f for f in (ROOT / "campaigns/reproduction").rglob("*.yaml") if f.name != "claims.yaml"]
+    names = {load_campaign(f)[0].name for f in files + [ROOT / "campaigns/reference-case/paper.yaml"]}
     assert set(claims.campaigns()) <= names
     assert {"reference", "width-no-clog", "width-clog", "width-star", "high-st", "adhesion",
             "arch-size-narrow", "arch-size-wide"} == {c.id for c in claims.claims}

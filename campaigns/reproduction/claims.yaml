@@ -1,6 +1,8 @@
 # The paper's conclusions as data (python -m analysis.reproduction; make reproduction-page).
 # Each claim: the campaigns it reads (campaign names; local/ ones are reduced), its statistic, its
 # pass rules (all must hold; rule kinds in clogcampaign/claims.py) and where it is in the paper.
+# reference-case-paper is the reference-case study's paper-tier campaign
+# (campaigns/reference-case/paper.yaml, records/reference-case-paper): claim 1's scene exactly.
 # Mechanical unless stated; mu 1. An arch-size rule (arch_n_in) asks that at least `share` of the
 # censused clogs have their arch size in the list: the paper shows typical arches (figure 14), not
 # every one, so a majority is the test.
@@ -9,7 +11,7 @@ claims:
   - id: reference
     title: "Reference case clogs at low φ̄: w/d 1.8, St 0.105 (G 8 MPa/m)"
     paper: {source: "figures 9(c), 12, 22", value: "five trials at φ̄ 0.07 arrest; φ̄5 below 0.07"}
-    campaigns: [reproduction-reference, reproduction-reference-local]
+    campaigns: [reproduction-reference, reproduction-reference-local, reference-case-paper]
     statistic: P
     rules:
       - {at_least: 6, of: 10, at: {w_d: 1.8, phi: 0.07}}
@@ -56,7 +58,7 @@ claims:
   - id: arch-size-narrow
     title: "Arches of two or three particles at w/d 1.8"
     paper: {source: "figure 14(a), §4.1 and §5", value: "initial arches of n = 2 or 3 at w/d 1.8 (n = ⌈w/d⌉ + 1 = 3; two-particle arches for w/d ≤ 2)"}
-    campaigns: [reproduction-reference, reproduction-reference-local]
+    campaigns: [reproduction-reference, reproduction-reference-local, reference-case-paper]
     statistic: arch_n
     rules:
       - {arch_n_in: [2, 3], share: 0.5, of: 5, at: {w_d: 1.8}}
