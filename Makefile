@@ -72,11 +72,14 @@ reproduction-page: install
 adaptive-page: install
 	$(BIN)/python -m analysis.adaptive_study --doc docs/adaptive-sampling.md
 
-# docs/precision-records.json: the two f32 bars a tier must clear before it runs in single precision
-# (solver/verification/precision.py; about an hour on one core).
+# docs/precision-records.json: the two f32 bars a tier must clear before it runs in single precision,
+# and docs/precision-control.json: the outcome bar applied to f64 against f64 with St x (1 + 1e-12)
+# (solver/verification/precision.py; about 40 + 30 min on one core). A failed bar (exit 1) is a
+# result, so the control still runs after it.
 precision-records: install
-	NUMBA_NUM_THREADS=1 $(BIN)/clog verify --case f32_mass_drift --case f32_outcomes \
+	-NUMBA_NUM_THREADS=1 $(BIN)/clog verify --case f32_mass_drift --case f32_outcomes \
 	  --json docs/precision-records.json
+	NUMBA_NUM_THREADS=1 $(BIN)/clog verify --case f64_perturbed_outcomes --json docs/precision-control.json
 
 bench: install
 	$(BIN)/clog bench lbm

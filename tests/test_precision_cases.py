@@ -46,3 +46,20 @@ def test_clog_verify_case_selects_by_name_and_refuses_an_unknown_one(tmp_path):
     assert res.exit_code == 2 and not out.exists()
     line = res.output.strip()
     assert "\n" not in line and "--case" in line and "f32_mass_drift" in line
+
+
+def test_f64_control_runs_the_outcome_rule_on_two_f64_runs_and_is_report_only():
+    """The control of the f32 outcome bar: same seed, f64 both, St changed by 1e-12 relative."""
+    from solver.verification.precision import f64_perturbed_outcomes
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        rec = f64_perturbed_outcomes(n_seeds=1, scene={"h_d": 3.0, "l_d": 6.0, "ridge_count": 1,
+                                                       "stop_D": 1.0})
+    finally:
+        numba.set_num_threads(old)
+    d = rec.details
+    assert rec.report_only and rec.status == "report" and rec.value in (0.0, 1.0)
+    assert d["rel_perturbation_St"] == 1e-12 and len(d["trials"]) == 1
+    assert d["trials"][0]["status"] == ["done", "done"]
+    assert rec.value == (0.0 if d["trials"][0]["agree"] else 1.0)

@@ -14,6 +14,12 @@ for 10⁵–10⁶ steps, so before a tier runs in f32 two things are measured:
   D̄ 50, St 0.3), each run in f64 and in f32 with the same seed. Bar: every seed has the same
   outcome (clogged or not) and, where both clogged, D̄ at the clog within 1 % (relative).
 
+* :func:`f64_perturbed_outcomes` — the control of the second bar (report only): the same
+  seeds and rule, f64 against f64 with St changed by a relative 1e-12, far below f32's round-off.
+  A suspension of colliding particles amplifies any perturbation, so if this control also moves
+  D̄ at the clog by more than 1 %, the trajectory-level bar measures that amplification, not the
+  precision, and cannot be met by any arithmetic.
+
 Both are measured, not assumed: a tier switches to f32 only if both pass, and the records say
 by how much each passed or failed.
 """
@@ -81,5 +87,33 @@ def f32_outcomes(n_seeds=20, scene=None, first_seed=1) -> Record:
                    "wall_s": time.perf_counter() - t0})
 
 
-__all__ = ["f32_mass_drift", "f32_outcomes", "compare_outcomes", "MASS_DRIFT_BAR",
+@register(GROUP, quick=False)
+def f64_perturbed_outcomes(n_seeds=20, scene=None, first_seed=1, rel=1e-12) -> Record:
+    """The control of :func:`f32_outcomes` (module docstring): ``n_seeds`` paired f64 trials, the
+    second with St × (1 + ``rel``), compared by :func:`compare_outcomes`; value = the number of
+    seeds that disagree. Report only: it measures the bar, not the solver."""
+    base = dict(OUTCOME_SCENE, **(scene or {}))
+    t0 = time.perf_counter()
+    rows = []
+    for seed in range(first_seed, first_seed + int(n_seeds)):
+        a = run_trial(Scene(precision="f64", **base), seed)
+        b = run_trial(Scene(precision="f64", **dict(base, St=base["St"] * (1.0 + rel))), seed)
+        rows.append({"seed": seed, **compare_outcomes(a, b),
+                     "steps": [int(a.steps), int(b.steps)]})
+    bad = [r["seed"] for r in rows if not r["agree"]]
+    d_rel = [r["D_clog_rel_diff"] for r in rows if r["clogged"] == [True, True]]
+    rec = Record("f64_perturbed_outcomes", len(bad), 0.0, 0.0,
+                 f"seeds disagreeing (f64 vs f64 with St x (1 + {rel:g}))", True,
+                 {"n_seeds": int(n_seeds), "rel_perturbation_St": rel, "disagreeing_seeds": bad,
+                  "D_clog_rel_diff_max": max(d_rel) if d_rel else None,
+                  "D_clog_rel_diff_median": sorted(d_rel)[len(d_rel) // 2] if d_rel else None,
+                  "D_clog_rel_tol": D_CLOG_REL_TOL, "scene": base, "trials": rows,
+                  "wall_s": time.perf_counter() - t0})
+    rec.report_only = True
+    rec.note = (f"control: {len(bad)} of {n_seeds} seeds move by more than the f32 bar's "
+                f"{D_CLOG_REL_TOL:.0%} under a {rel:g} relative change of St in f64")
+    return rec
+
+
+__all__ = ["f32_mass_drift", "f32_outcomes", "f64_perturbed_outcomes", "compare_outcomes", "MASS_DRIFT_BAR",
            "D_CLOG_REL_TOL", "DRIFT_SCENE", "OUTCOME_SCENE"]
