@@ -13,6 +13,8 @@ for 10⁵–10⁶ steps, so before a tier runs in f32 two things are measured:
   demo campaign's scene at φ̄ 0.24: screening numerics, h/d 6, l/d 12, three ridge pairs,
   D̄ 50, St 0.3), each run in f64 and in f32 with the same seed. Bar: every seed has the same
   outcome (clogged or not) and, where both clogged, D̄ at the clog within 1 % (relative).
+  Measured (docs/precision-records.json): this scene clogged in all 20 seeds in both precisions
+  (P ≈ 1 at D̄ 50, not ½), so the bar tests D̄ at the clog.
 
 * :func:`f64_perturbed_outcomes` — the control of the second bar (report only): the same
   seeds and rule, f64 against f64 with St changed by a relative 1e-12, far below f32's round-off.
