@@ -30,3 +30,22 @@ def test_point_seeds_are_shared_by_campaigns_that_differ_only_in_the_scene():
     assert len({t.seed for t in a}) == len(a)                     # distinct within a campaign
     # the trial identity does not depend on the key (a store of either keeps its trial ids)
     assert [t.trial_id for t in a] == [t.trial_id for t in _trials(10)]
+
+
+def test_pressure_force_ablation_pairs_with_its_baseline_and_reaches_the_scene():
+    """scene.pressure_force (the G V_p force on particles): true, its default, leaves every trial
+    identity as it was (a late key); false is a different trial on the same seeds (seeds:
+    point) and reaches the solver's Scene; a non-boolean is refused naming the key."""
+    import pytest
+    from clogcampaign.errors import CampaignError
+    from solver.trial.run import Scene
+    base = BASE.format(stop=10, extra="seeds: point")
+    on = trials(parse_campaign(base.replace("stop_D: 10", "stop_D: 10, pressure_force: true")))
+    off_spec = parse_campaign(base.replace("stop_D: 10", "stop_D: 10, pressure_force: false"))
+    off = trials(off_spec)
+    assert [t.trial_id for t in on] == [t.trial_id for t in _trials(10, "seeds: point")]
+    assert all(x.trial_id != y.trial_id and x.seed == y.seed for x, y in zip(on, off))
+    assert Scene.from_campaign(off[0].point.params, off_spec.scene).pressure_force is False
+    assert Scene.from_campaign(on[0].point.params, parse_campaign(base).scene).pressure_force is True
+    with pytest.raises(CampaignError, match="scene.pressure_force"):
+        parse_campaign(base.replace("stop_D: 10", "stop_D: 10, pressure_force: 3"))

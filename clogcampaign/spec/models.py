@@ -96,6 +96,9 @@ class SceneSpec(_Strict):
     walls: Literal[WALLS] = _Scene.walls  # type: ignore[valid-type]
     psm_weighting: Literal[PSM_WEIGHTINGS] = _Scene.psm_weighting  # type: ignore[valid-type]
     solid_operator: Literal[SOLID_OPERATORS] = _Scene.solid_operator  # type: ignore[valid-type]
+    pressure_force: bool = Field(_Scene.pressure_force, strict=True, description=(
+        "the pressure-gradient force G V_p on each particle (the project's addition: the body "
+        "force stands for the pressure gradient; §2 does not say); false is an ablation"))
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 

@@ -246,6 +246,7 @@ class Scene:
             walls=str(getattr(s, "walls", "bounce_back")),
             psm_weighting=str(getattr(s, "psm_weighting", cls.psm_weighting)),
             solid_operator=str(getattr(s, "solid_operator", cls.solid_operator)),
+            pressure_force=bool(getattr(s, "pressure_force", cls.pressure_force)),
             dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
             restitution=float(s.dem.restitution))
