@@ -17,6 +17,17 @@ sections:
     note: >
       At constant G. At W_r = w + a = 2 d two wall-riding particles touch only when exactly side by
       side; at W_r 1.833 d they touch up to a spanwise offset of 0.55 d (the arch-hold section).
+  - title: "Screening tier with sub-grid walls: exact w/d 1.8, a/d 0.1 (W_r 1.9 d), φ̄ 0.14"
+    store: records/reference-case-ablation-subgrid
+    note: >
+      The baseline of the modelling ablations below: the paper's geometry at d/δx 6, walls and
+      ridge faces placed exactly (scene.walls subgrid), the same seeds as every ablation-*.yaml
+      and as the snapped width-screening w/d 1.8 point (seed 2019, seeds: point).
+  - title: "Ablation: pressure-gradient force G V_p on particles off (screening, sub-grid walls), φ̄ 0.14"
+    store: records/reference-case-ablation-no-pressure-force
+    note: >
+      The trial's particles normally feel G V_p along the flow besides the momentum exchange (the
+      body force stands for the pressure gradient); the paper does not say whether its code did.
 comparisons:
   - label: "paper tier (W_r 1.9 d) vs screening (W_r 2 d), w/d 1.8"
     a: {store: records/reference-case-paper-dense}
@@ -24,3 +35,9 @@ comparisons:
   - label: "screening, realised w/d 1.667 (W_r 1.833 d) vs 1.833 (W_r 2 d)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-width-screening, select: {w_d: 1.7}}
+  - label: "screening, sub-grid walls (W_r 1.9 d, exact) vs snapped (W_r 2 d), w/d 1.8"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
+    b: {store: records/reference-case-ablation-subgrid}
+  - label: "pressure-gradient force off vs on (screening, sub-grid walls)"
+    a: {store: records/reference-case-ablation-subgrid}
+    b: {store: records/reference-case-ablation-no-pressure-force}
