@@ -174,18 +174,23 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
                 continue
             b = np.asarray(s["arches_broken"]).ravel()[ok]
             c = np.asarray(s["arches_broke_at_coulomb_limit"]).ravel()[ok]
+            ip = (np.asarray(s["arches_broke_in_place"]).ravel()[ok] if "arches_broke_in_place" in s
+                  else np.full(int(ok.sum()), -1))
             life = np.asarray(s["arch_lifetime_D_median"], dtype=float).ravel()[ok]
             rows.append(f"| {', '.join(f'{k} {v:g}' for k, v in p.items())} | {phi:g} | {int(ok.sum())} | "
                         f"{', '.join(str(int(x)) for x in f[ok])} | {', '.join(str(int(x)) for x in b)} | "
                         f"{', '.join(str(int(x)) for x in c)} | "
+                        f"{', '.join(str(int(x)) if x >= 0 else 'not recorded' for x in ip)} | "
                         f"{', '.join(_fmt(float(x)) for x in life)} |")
     if not rows:
         return []
     return ["", "Arches during the trials (the arch timeline, every 0.25 d/⟨v⟩ and at the end: spanning sets of stationary "
             "particles, matched across observations; a break is *at the Coulomb limit* when a contact of "
-            "the chain had |F_t| ≥ 0.99 μF_n when last seen). Per trial:", "",
-            "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | median lifetime (D̄) |",
-            "|---|---|---|---|---|---|---|"] + rows
+            "the chain had |F_t| ≥ 0.99 μF_n when last seen; *in place* when every position its chain "
+            "particles had when last seen was still occupied within 0.25 d: the arch stopped being a "
+            "stationary wall-to-wall chain without a particle leaving, so it did not fail). Per trial:", "",
+            "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | broken in place | median lifetime (D̄) |",
+            "|---|---|---|---|---|---|---|---|"] + rows
 
 
 def arch_rows(records: list[dict]) -> list[str]:

@@ -32,6 +32,9 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
     "arches_broken": ("i4", -1, "1", "of those, arches seen to break; -1 not recorded"),
     "arches_broke_at_coulomb_limit": ("i4", -1, "1", "broken arches whose chain had a contact at "
                                                      "the Coulomb limit when last seen; -1 not recorded"),
+    "arches_broke_in_place": ("i4", -1, "1", "broken arches whose chain positions were all still "
+                                             "occupied (within 0.25 d) at the break: not failed; "
+                                             "-1 not recorded"),
     "arch_lifetime_D_median": ("f8", math.nan, "1", "median lifetime of the broken arches (D)"),
 }
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),

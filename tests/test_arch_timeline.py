@@ -37,6 +37,28 @@ def test_arches_are_matched_formed_and_broken_with_their_cause():
     assert math.isnan(s["arches"][-1]["D_broken"])
 
 
+def test_a_break_is_in_place_when_the_chain_positions_stay_occupied_else_moved():
+    """The break's mode from the live particles at the observation that misses the arch:
+    positions still occupied within STAY_D d (minimum image in y) is in place, a chain position
+    left empty is moved with its distance; without positions the mode is unknown."""
+    from solver.trial.arch_track import STAY_D
+    chain = np.array([[0.4, 0.05, 5.0], [1.4, 5.9, 5.3]])
+    tl = ArchTimeline(d=1.0, h=H)
+    tl.observe(0.0, [dict(_arch(5.0), pos=chain), dict(_arch(9.0), pos=chain + [0, 0, 4.0])])
+    nudged = np.vstack([chain + [0.0, -0.1, 0.05], chain + [0, 0, 4.0]])   # across the y seam
+    nudged[3] += [0.0, 0.0, 0.6]                                         # one of arch 2 moved on
+    tl.observe(0.25, [], positions=nudged)
+    tl.observe(0.5, [_arch(12.0)])
+    tl.observe(0.75, [])                                                 # no positions given
+    s = tl.summary()
+    assert (s["broke_in_place"], s["broke_moved"], s["broke_mode_unknown"]) == (1, 1, 1)
+    by_z = {round(a["z_d"]): a["moved_d"] for a in s["arches"]}
+    assert by_z[5] == pytest.approx(math.hypot(0.1, 0.05)) and by_z[5] <= STAY_D
+    assert by_z[9] == pytest.approx(0.6)
+    assert math.isnan(by_z[12])
+    assert all("pos" not in a for a in tl.state_dict()["closed"])       # not carried once broken
+
+
 def test_an_arch_that_moves_more_than_the_match_distance_is_a_new_one():
     tl = ArchTimeline(d=1.0, h=H)
     tl.observe(0.0, [_arch(5.0)])

@@ -17,7 +17,16 @@ the quasi-static forces of the contact law (:mod:`solver.dem.contact`: F_n = k_n
 |F_t| = k_t |ξ| = 8 G* √(R*δ) |ξ|), so u = 6 G* |ξ| / (μ Y* δ), dimensionless, 1 at the Coulomb
 limit. An arch whose last observed u was ≥ :data:`SLIDING_U` broke **at the Coulomb limit** (a
 contact slid); otherwise **below it** (a chain particle was knocked out or rolled, or the load
-changed between observations). The solver does no I/O: :meth:`ArchTimeline.summary` returns plain
+changed between observations).
+
+Whether it broke at all: when an arch goes unmatched, each position its chain particles had at the
+last sighting is looked up among the live particles (minimum image in y). If every one is still
+occupied within :data:`STAY_D` · d the arch broke **in place**: its particles are where they were,
+but they no longer form a stationary (|v| below the stationary fraction of ⟨v⟩) wall-to-wall
+contact chain — a particle creeping or nudged, or a contact opened by less than the look-up
+distance. Otherwise it broke with a particle **moved** away, the arch gone. Only the moved
+breaks are arches that failed; ``moved_d`` (the largest such distance, in d) goes with each.
+The solver does no I/O: :meth:`ArchTimeline.summary` returns plain
 numbers for the trial record.
 """
 from __future__ import annotations
@@ -36,6 +45,8 @@ MATCH_D = 0.5
 SLIDING_U = 0.99
 #: arches kept in the record's event list (the summary counts them all)
 MAX_EVENTS = 400
+#: a chain particle's last position still occupied within this many d: the arch broke in place
+STAY_D = 0.25
 
 
 def _gap_to_box(p, b, h):
@@ -92,9 +103,11 @@ class ArchTimeline:
         self.max_spanning = 0
         self.first_D = math.nan
 
-    def observe(self, D: float, arches: list[dict]) -> None:
+    def observe(self, D: float, arches: list[dict], positions=None) -> None:
         """One observation at D̄ ``D``: ``arches``, each ``{"z": m, "y": m, "n": chain length,
-        "u": Coulomb utilisation}``."""
+        "u": Coulomb utilisation}`` and optionally ``"pos"`` (the chain's centres, (n, 3) m);
+        ``positions``: the centres of all live particles (m), to tell a break in place from one
+        with a particle moved (module docstring); None leaves the break's mode unknown."""
         if self.n_obs == 0:
             self.first_D = float(D)
         self.n_obs += 1
@@ -105,11 +118,13 @@ class ArchTimeline:
             j = self._nearest(a, arches, free)
             if j is None:
                 a["D_broken"] = float(D)
+                a["moved_d"] = self._moved_d(a.pop("pos", None), positions)
                 self.closed.append(a)
                 continue
             free.remove(j)
             b = arches[j]
-            a.update(z=b["z"], y=b["y"], n=int(b["n"]), u_last=float(b["u"]), D_last=float(D))
+            a.update(z=b["z"], y=b["y"], n=int(b["n"]), u_last=float(b["u"]), D_last=float(D),
+                     pos=b.get("pos"))
             if not math.isnan(b["u"]):
                 a["u_max"] = b["u"] if math.isnan(a["u_max"]) else max(a["u_max"], b["u"])
             still_open.append(a)
@@ -117,8 +132,24 @@ class ArchTimeline:
             b = arches[j]
             still_open.append({"D_formed": float(D), "D_last": float(D), "D_broken": math.nan,
                                "z": float(b["z"]), "y": float(b["y"]), "n": int(b["n"]),
-                               "u_last": float(b["u"]), "u_max": float(b["u"])})
+                               "u_last": float(b["u"]), "u_max": float(b["u"]), "pos": b.get("pos")})
         self.open = still_open
+
+    def _moved_d(self, chain, positions) -> float:
+        """The largest distance (d) from a chain particle's last position to the nearest live
+        particle (minimum image in y); NaN when either is unknown."""
+        if chain is None or positions is None:
+            return math.nan
+        chain = np.asarray(chain, dtype=np.float64).reshape(-1, 3)
+        live = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+        if len(live) == 0:
+            return math.inf
+        worst = 0.0
+        for c in chain:
+            dr = live - c
+            dr[:, 1] -= self.h * np.round(dr[:, 1] / self.h)
+            worst = max(worst, float(np.sqrt((dr * dr).sum(axis=1)).min()))
+        return worst / self.d
 
     def _nearest(self, a, arches, free):
         best, jbest = None, None
@@ -139,6 +170,7 @@ class ArchTimeline:
         life = [a["D_broken"] - a["D_formed"] for a in broken]
         at_limit = sum(1 for a in broken if a["u_last"] >= SLIDING_U)
         below = sum(1 for a in broken if a["u_last"] < SLIDING_U)
+        moved = [a.get("moved_d", math.nan) for a in broken]
         events = sorted(broken + self.open, key=lambda a: a["D_formed"])[:MAX_EVENTS]
         return {
             "every_D": ARCH_EVERY_D, "match_d": MATCH_D, "sliding_u": SLIDING_U,
@@ -149,9 +181,14 @@ class ArchTimeline:
             "lifetime_D_max": float(max(life)) if life else math.nan,
             "broke_at_coulomb_limit": at_limit, "broke_below_coulomb_limit": below,
             "broke_unknown": len(broken) - at_limit - below,
+            "stay_d": STAY_D,
+            "broke_in_place": sum(1 for m in moved if m <= STAY_D),
+            "broke_moved": sum(1 for m in moved if m > STAY_D),
+            "broke_mode_unknown": sum(1 for m in moved if math.isnan(m)),
             "arches": [{"D_formed": a["D_formed"], "D_broken": a["D_broken"], "n": a["n"],
                         "z_d": a["z"] / self.d, "y_d": a["y"] / self.d, "u_last": a["u_last"],
-                        "u_max": a["u_max"]} for a in events],
+                        "u_max": a["u_max"], "moved_d": a.get("moved_d", math.nan)}
+                       for a in events],
         }
 
     # -- checkpoint ---------------------------------------------------------------------------
@@ -184,9 +221,10 @@ def observe_arches(timeline: ArchTimeline, D: float, state, live, radius: float,
         u = coulomb_utilisation(rows, state.position, state.hist_partner, state.hist_xi, radius,
                                 x_lo=x_lo, x_hi=x_hi, h=h, boxes=boxes, y_eff=y_eff,
                                 g_eff=g_eff, mu=mu)
-        found.append({"z": float(c[:, 2].mean()), "y": float(y), "n": len(a["chain"]), "u": u})
-    timeline.observe(D, found)
+        found.append({"z": float(c[:, 2].mean()), "y": float(y), "n": len(a["chain"]), "u": u,
+                      "pos": c.copy()})
+    timeline.observe(D, found, positions=state.position[live])
 
 
 __all__ = ["ArchTimeline", "coulomb_utilisation", "observe_arches", "ARCH_EVERY_D", "MATCH_D",
-           "SLIDING_U", "MAX_EVENTS"]
+           "SLIDING_U", "MAX_EVENTS", "STAY_D"]

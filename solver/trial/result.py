@@ -73,6 +73,8 @@ class TrialResult:
             "arches_broken": int(self.arches["broken"]) if self.arches else -1,
             "arches_broke_at_coulomb_limit":
                 int(self.arches["broke_at_coulomb_limit"]) if self.arches else -1,
+            "arches_broke_in_place":
+                int(self.arches.get("broke_in_place", -1)) if self.arches else -1,
             "arch_lifetime_D_median":
                 float(self.arches["lifetime_D_median"]) if self.arches else float("nan"),
         }
