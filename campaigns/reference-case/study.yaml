@@ -28,6 +28,11 @@ sections:
     note: >
       The trial's particles normally feel G V_p along the flow besides the momentum exchange (the
       body force stands for the pressure gradient); the paper does not say whether its code did.
+  - title: "Ablation: calibrated hydrodynamic radius R + ΔR (d/δx 6, sub-grid walls), φ̄ 0.14"
+    store: records/reference-case-ablation-calibrated-radius
+    note: >
+      The screening tier's numerics under fidelity custom with particles mapped at R + ΔR (ΔR 0.266
+      δx), so the PSM sphere's drag matches Zick & Homsy; contacts keep the physical radius.
 comparisons:
   - label: "paper tier (W_r 1.9 d) vs screening (W_r 2 d), w/d 1.8"
     a: {store: records/reference-case-paper-dense}
@@ -41,3 +46,6 @@ comparisons:
   - label: "pressure-gradient force off vs on (screening, sub-grid walls)"
     a: {store: records/reference-case-ablation-subgrid}
     b: {store: records/reference-case-ablation-no-pressure-force}
+  - label: "calibrated hydrodynamic radius vs nominal (d/δx 6, sub-grid walls)"
+    a: {store: records/reference-case-ablation-subgrid}
+    b: {store: records/reference-case-ablation-calibrated-radius}
