@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
 .PHONY: install test verify run bench clean test-slurm test-browser reference-case-page adaptive-page \
-  reproduction-page precision-records
+  reproduction-page precision-records precision-page
 
 install: $(STAMP)
 
@@ -80,6 +80,12 @@ precision-records: install
 	-NUMBA_NUM_THREADS=1 $(BIN)/clog verify --case f32_mass_drift --case f32_outcomes \
 	  --json docs/precision-records.json
 	NUMBA_NUM_THREADS=1 $(BIN)/clog verify --case f64_perturbed_outcomes --json docs/precision-control.json
+	$(MAKE) precision-page
+
+# docs/precision.md and its figure from those two records (seconds; no trial runs)
+precision-page: install
+	$(BIN)/python -m analysis.precision docs/precision-records.json docs/precision-control.json \
+	  --doc docs/precision.md
 
 bench: install
 	$(BIN)/clog bench lbm
