@@ -198,8 +198,9 @@ def arch_rows(records: list[dict]) -> list[str]:
     rows = [r for r in records if str(r.get("name", "")).startswith("dem_arch_")]
     if not rows:
         return ["No arch-hold records in the verification JSON."]
-    L = ["| case | geometry | μ | configuration | load (F_St) | outcome | downstream displacement (d) | expected | as expected |",
-         "|---|---|---|---|---|---|---|---|---|"]
+    L = ["| case | geometry | μ | configuration | load (F_St) | outcome | downstream displacement (d) | "
+         "A–B slip ratio while failing | expected | as expected |",
+         "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         d = r.get("details", {})
         cap = d.get("capture_offset_d", math.nan)
@@ -209,7 +210,8 @@ def arch_rows(records: list[dict]) -> list[str]:
                  f"{d.get('mu', math.nan):g} | {d.get('config', '?')}"
                  f"{' offset ' + format(d.get('offset_d', 0), 'g') + ' d' if d.get('config') == 'single' else ''} | "
                  f"{d.get('load_F_St', math.nan):g} | {d.get('outcome', '?')} | "
-                 f"{_fmt(r.get('value', math.nan), 3)} | {d.get('expected', '?')} | {'yes' if r.get('passed') else 'NO'} |")
+                 f"{_fmt(r.get('value', math.nan), 3)} | {_fmt(d.get('slip_ratio', math.nan), 3)} | "
+                 f"{d.get('expected', '?')} | {'yes' if r.get('passed') else 'NO'} |")
     return L
 
 

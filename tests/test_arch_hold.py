@@ -24,6 +24,10 @@ def test_in_plane_arch_holds_and_offset_arch_rolls_off_at_the_paper_geometry():
     assert held["final_speed"] < 1e-3                   # at rest: a static arch
     off = hold_test(ArchCase(1.9, 0.1, mu=1.0, config="single", offset_d=0.2, load=10.0, time_d=3.0))
     assert off["exists"] and not off["held"] and off["displacement_d"] > 1.0
+    # it rolls off: the A–B contact point barely slips (a sliding contact of non-rotating spheres
+    # gives 1), at μ 1 as at μ 0.2, so no friction coefficient would hold it
+    assert off["slip_ratio"] < 0.1
+    assert math.isnan(held["slip_ratio"])                # a held arch has no failing phase
     assert expected_outcome(ArchCase(1.9, 0.1, config="single", offset_d=0.2)) == "fails"
 
 

@@ -29,6 +29,15 @@ the Stokes drag at the channel mean velocity) plus a linear drag −c v (c = ``d
 ``load/drag_factor`` ⟨v⟩ and a held one comes to rest. The arch *held* when no particle moved
 more than ``hold_d`` d downstream over ``time_d`` d/⟨v⟩ of loading.
 
+How it fails (kinematics, so free of the contact model's damping): every :data:`WATCH_EVERY` steps,
+while A and B touch and move against each other faster than :data:`FAILING_SPEED` ⟨v⟩ (the arch
+failing, not settling), the run reads the slip at the A–B contact — the tangential velocity of
+B's surface point relative to A's, including ω × R — over their relative speed: 0 for spheres
+that roll round each other, 1 for a sliding contact of non-rotating spheres. An arch that fails
+with a small slip ratio failed by rolling, which no friction coefficient resists (there is no
+rolling resistance, as in the paper, §2.2). A held arch has no failing phase (its slip ratio is
+NaN).
+
 Rigid-contact statics is homogeneous in the load, so whether an arch is statically admissible
 depends on geometry and μ only; the load's size enters through the Hertz deformation and the
 dynamics of settling. The fluid's load on a blocked arch is measured separately by
@@ -44,6 +53,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from solver.dem import DEM, DEMParams, Geometry, Material, make_state
+
+#: DEM steps between readings of the contacts' utilisation and the A–B slip
+WATCH_EVERY = 50
+#: relative A–B speed (in ⟨v⟩) above which the pair counts as failing
+FAILING_SPEED = 0.1
 
 
 @dataclass(frozen=True)
@@ -108,30 +122,58 @@ def hold_test(case: ArchCase, *, d: float = 5e-6, v_mean: float = 0.054, rho_f: 
     """Load the arch of ``case`` and report whether it held (module docstring).
 
     Returns ``exists`` (False: the pair cannot touch at that offset — no such arch), ``held``,
-    the largest downstream displacement (d), the largest final speed (⟨v⟩) and the number of
-    DEM steps."""
+    the largest downstream displacement (d), the largest final speed (⟨v⟩), the number of
+    DEM steps, and how it failed (module docstring): the median A–B ``slip_ratio`` while the
+    pair failed (NaN when it held or never moved apart)."""
     placed = arch_positions(case, d)
     if placed is None:
         return {"exists": False, "held": False, "displacement_d": math.nan,
-                "final_speed": math.nan, "steps": 0}
+                "final_speed": math.nan, "steps": 0, "slip_ratio": math.nan}
     pos, h = placed
     a, Wr, L = case.a_d * d, case.Wr_d * d, 1.0 * d
     boxes = np.array([[[0.0, 0.0, 0.0], [a, h, L]], [[Wr - a, 0.0, 0.0], [Wr, h, L]]])
     geom = Geometry(Wr, h, 50.0 * d, boxes)
     st = make_state(pos, 0.5 * d, density)
     dem = DEM(st, DEMParams(Material(friction=case.mu, density=density)), geom)
+    slips = []
     f_st = 3.0 * math.pi * rho_f * nu * d * v_mean
     c = case.drag_factor * 3.0 * math.pi * rho_f * nu * d
     z0 = st.position[:, 2].copy()
     n_steps = int(math.ceil(case.time_d * d / v_mean / dt))
-    for _ in range(n_steps):
+    for k in range(n_steps):
         f = -c * st.velocity
         f[:, 2] += case.load * f_st
         dem.step(f, dt, 1)
+        if k % WATCH_EVERY:
+            continue
+        st = dem.state
+        ratio = _slip_ratio(st.position, st.velocity, st.omega, 0.5 * d, h, FAILING_SPEED * v_mean)
+        if math.isnan(ratio):
+            continue
+        slips.append(ratio)
+    st = dem.state
     disp = float((st.position[:, 2] - z0).max() / d)
     speed = float(np.sqrt((st.velocity ** 2).sum(1)).max() / v_mean)
-    return {"exists": True, "held": disp < case.hold_d, "displacement_d": disp, "final_speed": speed,
-            "steps": n_steps}
+    held = disp < case.hold_d
+    return {"exists": True, "held": held, "displacement_d": disp, "final_speed": speed,
+            "steps": n_steps,
+            "slip_ratio": float(np.median(slips)) if slips and not held else math.nan}
+
+
+def _slip_ratio(pos, vel, omega, R: float, h: float, v_min: float) -> float:
+    """|tangential velocity of B's contact point relative to A's| / |v_B − v_A| for particles
+    0 (A) and 1 (B) while they touch and move apart faster than ``v_min``; NaN otherwise."""
+    r = pos[1] - pos[0]
+    r[1] -= h * round(r[1] / h)
+    dist = float(np.sqrt(r @ r))
+    rel = vel[1] - vel[0]
+    speed = float(np.sqrt(rel @ rel))
+    if dist > 2.0 * R * (1.0 + 1e-3) or speed < v_min:
+        return math.nan
+    n = r / dist
+    v_c = rel + np.cross(omega[1], -R * n) - np.cross(omega[0], R * n)
+    v_t = v_c - (v_c @ n) * n
+    return float(np.sqrt(v_t @ v_t)) / speed
 
 
 def tier_geometries() -> dict:
@@ -201,7 +243,8 @@ def arch_records() -> list:
                 outcome == want,
                 {"tier": tier, "Wr_d": Wr, "a_d": a, "mu": mu, "config": config, "offset_d": offset,
                  "load_F_St": load, "outcome": outcome, "expected": want,
-                 "capture_offset_d": max_pair_offset_d(Wr), "final_speed": r["final_speed"]}))
+                 "capture_offset_d": max_pair_offset_d(Wr), "final_speed": r["final_speed"],
+                 "slip_ratio": r["slip_ratio"]}))
     return out
 
 
