@@ -163,6 +163,7 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
     if "arches_formed" not in ds:
         return []
     rows = []
+    tot_ip, tot_b = 0, 0          # breaks in place / breaks, over the trials that record the mode
     for p in _points(ds):
         sub = _subset(ds, p)
         for phi in np.asarray(sub["phi"]).ravel():
@@ -177,6 +178,8 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
             ip = (np.asarray(s["arches_broke_in_place"]).ravel()[ok] if "arches_broke_in_place" in s
                   else np.full(int(ok.sum()), -1))
             life = np.asarray(s["arch_lifetime_D_median"], dtype=float).ravel()[ok]
+            tot_ip += int(ip[ip >= 0].sum())
+            tot_b += int(b[ip >= 0].sum())
             rows.append(f"| {', '.join(f'{k} {v:g}' for k, v in p.items())} | {phi:g} | {int(ok.sum())} | "
                         f"{', '.join(str(int(x)) for x in f[ok])} | {', '.join(str(int(x)) for x in b)} | "
                         f"{', '.join(str(int(x)) for x in c)} | "
@@ -190,7 +193,12 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
             "particles had when last seen was still occupied within 0.25 d: the arch stopped being a "
             "stationary wall-to-wall chain without a particle leaving, so it did not fail). Per trial:", "",
             "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | broken in place | median lifetime (D̄) |",
-            "|---|---|---|---|---|---|---|---|"] + rows
+            "|---|---|---|---|---|---|---|---|"] + rows + ([
+            "", f"Over the trials that record the break's mode: {tot_ip} of {tot_b} breaks were in place"
+            + ("; those arches did not fail: their particles stayed put while the census lost them "
+               "(a particle's speed above the stationary 1 % of ⟨v⟩ at the observation, or a contact "
+               "gap above 0.05 d), so their lifetimes and counts above are lower and upper bounds." if tot_ip
+               else ".")] if tot_b else [])
 
 
 def arch_rows(records: list[dict]) -> list[str]:
