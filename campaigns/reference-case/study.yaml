@@ -33,6 +33,17 @@ sections:
     note: >
       The screening tier's numerics under fidelity custom with particles mapped at R + ΔR (ΔR 0.266
       δx), so the PSM sphere's drag matches Zick & Homsy; contacts keep the physical radius.
+  - title: "Ablation: ridge length 0.5 d instead of 1 d (screening, sub-grid walls), φ̄ 0.14"
+    store: records/reference-case-ablation-ridge-length-0.5
+    note: >
+      The paper gives the ridges' height (a/d 0.1) and count (five over l/d 20) but not their
+      streamwise length; 1 d is the project's choice. Shorter ridges leave longer recessed stretches
+      between the ridge pairs.
+  - title: "Ablation: ridge length 2 d instead of 1 d (screening, sub-grid walls), φ̄ 0.14"
+    store: records/reference-case-ablation-ridge-length-2
+    note: >
+      Ridges 2 d long: each constriction of aperture w − a is twice as long, so a particle pair
+      spends twice the distance at the narrowest gap.
 comparisons:
   - label: "paper tier (W_r 1.9 d) vs screening (W_r 2 d), w/d 1.8"
     a: {store: records/reference-case-paper-dense}
@@ -49,3 +60,9 @@ comparisons:
   - label: "calibrated hydrodynamic radius vs nominal (d/δx 6, sub-grid walls)"
     a: {store: records/reference-case-ablation-subgrid}
     b: {store: records/reference-case-ablation-calibrated-radius}
+  - label: "ridge length 0.5 d vs 1 d (screening, sub-grid walls)"
+    a: {store: records/reference-case-ablation-subgrid}
+    b: {store: records/reference-case-ablation-ridge-length-0.5}
+  - label: "ridge length 2 d vs 1 d (screening, sub-grid walls)"
+    a: {store: records/reference-case-ablation-subgrid}
+    b: {store: records/reference-case-ablation-ridge-length-2}

@@ -20,13 +20,22 @@ def _flat(d: dict, prefix: str = "") -> dict:
     return out
 
 
+#: scene keys whose default is the project's choice because the paper does not give the value
+#: (docs/design.md §3: the ridges' streamwise length and profile; §9: the pressure-gradient force
+#: on particles); a difference there reads "project default", not "paper"
+NOT_GIVEN_BY_PAPER = frozenset({"ridge.length_d", "ridge.profile", "pressure_force"})
+
+
 def scene_differences(scene: SceneSpec) -> list[str]:
     """The scene keys (geometry, stop_D, constants; not the tier's numerics) whose values differ
-    from the paper's scene (the SceneSpec defaults), as ``"key=value (paper value)"``.
-    An empty list means the full paper scene; otherwise the scene is *reduced*."""
+    from the paper's scene (the SceneSpec defaults), as ``"key=value (paper value)"``, or
+    ``"key=value (project default value; not given by the paper)"`` for
+    :data:`NOT_GIVEN_BY_PAPER`. An empty list means the full paper scene; otherwise the scene is
+    *reduced*."""
     skip = {"fidelity", "resolution", "collision", "tau", "precision", "backend", "hydrodynamic_radius",
             "walls", "psm_weighting", "solid_operator"}
     paper = _flat(SceneSpec().model_dump())
     mine = _flat(scene.model_dump())
-    return [f"{k}={mine[k]!r} (paper {paper[k]!r})" for k in paper
-            if k not in skip and mine[k] != paper[k]]
+    return [f"{k}={mine[k]!r} (project default {paper[k]!r}; not given by the paper)"
+            if k in NOT_GIVEN_BY_PAPER else f"{k}={mine[k]!r} (paper {paper[k]!r})"
+            for k in paper if k not in skip and mine[k] != paper[k]]
