@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from .errors import CampaignError
-from .expand import points, trial_identity, trial_seed
+from .expand import points, seed_key, trial_identity, trial_seed
 from .models import get_model
 from .spec import grid_values, load_campaign
 
@@ -59,7 +59,7 @@ def run_single(file, assignments, trial_index, vtk_dir=None, every=1000, backend
     point = select_point(spec, assignments)
     model = get_model(spec.model)
     tid = trial_identity(spec, point, trial_index)
-    seed = trial_seed(spec.seed, tid)
+    seed = trial_seed(spec.seed, seed_key(spec, point, trial_index, tid))   # as clog run's
     info = {"campaign": spec.name, "point": point.params, "trial": trial_index, "trial_id": tid, "seed": seed}
     if vtk_dir is not None:
         if spec.model != "lbm-dem":

@@ -49,3 +49,17 @@ def test_pressure_force_ablation_pairs_with_its_baseline_and_reaches_the_scene()
     assert Scene.from_campaign(on[0].point.params, parse_campaign(base).scene).pressure_force is True
     with pytest.raises(CampaignError, match="scene.pressure_force"):
         parse_campaign(base.replace("stop_D: 10", "stop_D: 10, pressure_force: 3"))
+
+
+def test_clog_trial_takes_the_campaign_trials_seed_under_point_seeds(tmp_path):
+    """``clog trial --trial k`` runs trial k with the seed ``clog run`` gives it, also under
+    ``seeds: point`` (it used the identity's seed there, a different injection stream)."""
+    from clogcampaign.single import run_single
+    text = ("name: s\nseed: 5\ntrials: 3\nseeds: point\nmodel: synthetic-logistic\n"
+            "synthetic: {phi50: 0.12, width: 0.03}\ngrid: {phi: [0.1, 0.2]}\n")
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    planned = {(t.point.params["phi"], t.trial): t.seed for t in trials(parse_campaign(text))}
+    for phi, k in ((0.1, 0), (0.2, 2)):
+        _, info = run_single(path, [f"phi={phi}"], k)
+        assert info["seed"] == planned[(phi, k)]

@@ -1,11 +1,11 @@
-"""Failure detection: NaN/Inf, lattice Mach > 0.3, overlap > 5 % of d (pairs across periodic y,
+"""Failure detection: NaN/Inf, lattice Mach > 0.3, a fluid node's |ρ − 1| > 0.5, overlap > 5 % of d (pairs across periodic y,
 walls, ridges)."""
 import math
 
 import numpy as np
 
-from solver.trial.health import (check_finite, mach_problem, check_overlap, diagnose,
-                                    lattice_mach, max_overlaps)
+from solver.trial.health import (check_finite, mach_problem, check_overlap, density_problem,
+                                    diagnose, lattice_mach, max_overlaps)
 
 R, H = 0.5, 15.0
 
@@ -31,6 +31,23 @@ def test_mach_both_layouts_and_nan():
     assert "Mach" in mach_problem(u)
     u[1, 0, 0, 0] = np.nan
     assert mach_problem(u) is not None
+
+
+def test_density_check_reads_fluid_nodes_only_and_names_the_node():
+    """|ρ − 1| ≤ 0.5 passes (a 0.1 pressure excursion is physics); 0.45 at a fluid node fails with
+    that node named; the same value at a wall solid node (which reports ρ = 1 or anything) and a
+    NaN at a fluid node: ignored and failed."""
+    rho = np.ones((3, 4, 5))
+    solid = np.zeros(rho.shape, np.uint8)
+    rho[1, 2, 3] = 1.1
+    assert density_problem(rho, solid) is None
+    rho[0, 1, 2] = 0.45
+    msg = density_problem(rho, solid)
+    assert "0.45" in msg and "(0, 1, 2)" in msg and "1 ± 0.5" in msg
+    solid[0, 1, 2] = 1
+    assert density_problem(rho, solid) is None
+    rho[2, 0, 0] = np.nan
+    assert "(2, 0, 0)" in density_problem(rho, solid)
 
 
 def test_overlap_pairs_across_periodic_y():

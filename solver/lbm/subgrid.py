@@ -255,6 +255,7 @@ class InterpolatedWalls:
         #: the rest population of each link's fluid node (slot 0·stride + node at both parities)
         #: takes what the interpolation adds, so every node keeps halfway bounce-back's mass
         self.rest = np.ascontiguousarray(nodes.astype(np.int64))
+        self.upstream = np.ascontiguousarray(up1.astype(np.int64))     # x_f − c_i of each link
         self._tmp = np.zeros(len(q))
 
     @staticmethod

@@ -2,7 +2,8 @@
 no longer physics ends as ``failed`` with a diagnosis, never as a Bernoulli outcome.
 
 Checks and thresholds: non-finite values (NaN/Inf) in any state array; lattice Mach
-number Ma = |u|·√3 (c_s = 1/√3 in lattice units) above 0.3; particle overlap above 5 % of d,
+number Ma = |u|·√3 (c_s = 1/√3 in lattice units) above 0.3; a fluid node's density outside
+1 ± 0.5 (lattice units, :data:`DENSITY_DEV_MAX`); particle overlap above 5 % of d,
 particle–particle (minimum image in y) and particle–wall (the recessed planes and the ridge boxes).
 Each function returns a one-line diagnosis string, or ``None`` when healthy. Lengths in any
 consistent unit (the DEM's SI or lattice units); velocities for the Mach check in lattice units.
@@ -15,6 +16,12 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 MACH_MAX = 0.3
+#: |ρ − 1| above which a fluid node is an instability, not a pressure: the weakly compressible LBM
+#: stands for incompressible flow only while Δρ/ρ ≪ 1 (pressure p = ρ c_s²). The whole pressure
+#: drop of a clogged paper cell is 3 G l ≈ 0.05 in ρ; halfway bounce-back trials were measured to
+#: peak at |ρ − 1| ≈ 0.1 next to particles at contact, a sub-grid-wall trial that went on to
+#: blow up passed 0.5 within 1 300 steps (docs/reference-case.md)
+DENSITY_DEV_MAX = 0.5
 OVERLAP_MAX_D = 0.05
 
 
@@ -51,6 +58,21 @@ def mach_problem(u_lu, limit: float = MACH_MAX) -> str | None:
     ma = lattice_mach(u_lu)
     if not ma <= limit:
         return f"lattice Mach number {ma:.3g} exceeds {limit:g}"
+    return None
+
+
+def density_problem(rho_lu, solid, limit: float = DENSITY_DEV_MAX) -> str | None:
+    """'local fluid density … outside 1 ± …' for the fluid node (``solid`` == 0) farthest from
+    ρ = 1 when that is more than ``limit`` away (or NaN), else None; lattice units."""
+    rho = np.asarray(rho_lu, dtype=np.float64)
+    dev = np.where(np.asarray(solid) == 0, np.abs(rho - 1.0), 0.0)
+    if dev.size == 0:
+        return None
+    k = int(np.argmax(np.where(np.isnan(dev), np.inf, dev)))
+    if not dev.flat[k] <= limit:
+        node = tuple(int(i) for i in np.unravel_index(k, dev.shape))
+        return (f"local fluid density {rho.flat[k]:.3g} at node {node} outside 1 ± {limit:g} "
+                "(an instability: the weakly compressible LBM no longer stands for the flow)")
     return None
 
 

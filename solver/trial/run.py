@@ -29,7 +29,8 @@ Each loop iteration (one LBM step):
    over W = ``clog_window_d`` d/⟨v⟩ while the channel is occupied);
 4. cheap health checks each step (finite particle state and hydrodynamic force, particle
    lattice Mach ≤ 0.3, no particle upstream of z = −d); full checks every ``health_every``
-   steps and at each sample: fluid NaN/Inf and lattice Mach > 0.3 (``Fluid.fields``), overlap
+   steps and at each sample: fluid NaN/Inf, lattice Mach > 0.3 and a node's |ρ − 1| > 0.5
+   (``Fluid.fields``), overlap
    > 5 % d (pairs, walls, ridges), fluid mass drift > 1e-6 relative (1e-3 for f32); a failed check ends the
    trial as ``failed`` with the diagnosis (never an outcome);
 5. a sample (t, D̄, exits, ⟨v⟩, n) each time D̄ passes the next stop_D/200, or at the latest
@@ -215,11 +216,11 @@ class Trial:
 
     def _full_check(self):
         fl = self.system.fluid
-        _, u_lu = fl.fields()
+        rho_lu, u_lu = fl.fields()
         bad = _health.check_finite(fluid_velocity=u_lu)
         if bad:
             raise _Failed(bad)
-        bad = _health.mach_problem(u_lu)
+        bad = _health.mach_problem(u_lu) or _health.density_problem(rho_lu, fl.solid)
         if bad:
             raise _Failed("fluid " + bad)
         m = fl.total_mass()
