@@ -23,12 +23,14 @@ def test_paper_values_and_project_defaults_are_named_apart():
     assert len(bias.unknown) == 2                   # the two open choices: no known direction
 
 
-def test_ridge_length_ablations_pair_with_the_subgrid_baseline():
-    base, _ = load_campaign(REF / "ablation-subgrid.yaml")
+def test_ridge_length_ablations_pair_with_the_snapped_width_screening_point():
+    base, _ = load_campaign(REF / "width-screening.yaml")
     for length in ("0.5", "2"):
         spec, _ = load_campaign(REF / f"ablation-ridge-length-{length}.yaml")
         assert scene_differences(spec.scene) == [
             f"ridge.length_d={float(length)!r} (project default 1.0; not given by the paper)"]
-        a, b = trials(base), trials(spec)
+        a = [t for t in trials(base) if t.point.params == trials(spec)[0].point.params]
+        b = trials(spec)
+        assert len(a) == len(b) == 4
         assert [t.seed for t in a] == [t.seed for t in b]
         assert all(x.trial_id != y.trial_id for x, y in zip(a, b))

@@ -22,7 +22,11 @@ sections:
     note: >
       The baseline of the modelling ablations below: the paper's geometry at d/δx 6, walls and
       ridge faces placed exactly (scene.walls subgrid), the same seeds as every ablation-*.yaml
-      and as the snapped width-screening w/d 1.8 point (seed 2019, seeds: point).
+      and as the snapped width-screening w/d 1.8 point (seed 2019, seeds: point). Its first
+      trial and that of the next section failed numerically (the fluid Mach check, D̄ 52 and 23):
+      a local density excursion at the first fluid layer under a particle close to the wall
+      grows from the first hundred steps; the bare cell is stable (|ρ − 1| ≤ 0.0022 over 5 000
+      steps). The modelling ablations therefore run on the snapped geometry further down.
   - title: "Ablation: pressure-gradient force G V_p on particles off (screening, sub-grid walls), φ̄ 0.14"
     store: records/reference-case-ablation-no-pressure-force
     note: >
@@ -33,13 +37,20 @@ sections:
     note: >
       The screening tier's numerics under fidelity custom with particles mapped at R + ΔR (ΔR 0.266
       δx), so the PSM sphere's drag matches Zick & Homsy; contacts keep the physical radius.
-  - title: "Ablation: ridge length 0.5 d instead of 1 d (screening, sub-grid walls), φ̄ 0.14"
+  - title: "Ablation: pressure-gradient force G V_p on particles off (screening, snapped geometry w/d 1.833), φ̄ 0.14"
+    store: records/reference-case-ablation-snapped-no-pressure-force
+    note: >
+      Paired trial by trial with the w/d 1.8 point of the width-screening section (the same tier,
+      geometry and seeds). The paper's own LBM (TCLB, models/particles/d3q27_PSM) weights the body
+      force by (1 − B) like this solver, so its particles felt G V_p only if its LIGGGHTS input
+      added it; the paper does not say. The sub-grid-wall variant above failed numerically.
+  - title: "Ablation: ridge length 0.5 d instead of 1 d (screening, snapped w/d 1.833), φ̄ 0.14"
     store: records/reference-case-ablation-ridge-length-0.5
     note: >
       The paper gives the ridges' height (a/d 0.1) and count (five over l/d 20) but not their
       streamwise length; 1 d is the project's choice. Shorter ridges leave longer recessed stretches
       between the ridge pairs.
-  - title: "Ablation: ridge length 2 d instead of 1 d (screening, sub-grid walls), φ̄ 0.14"
+  - title: "Ablation: ridge length 2 d instead of 1 d (screening, snapped w/d 1.833), φ̄ 0.14"
     store: records/reference-case-ablation-ridge-length-2
     note: >
       Ridges 2 d long: each constriction of aperture w − a is twice as long, so a particle pair
@@ -60,9 +71,12 @@ comparisons:
   - label: "calibrated hydrodynamic radius vs nominal (d/δx 6, sub-grid walls)"
     a: {store: records/reference-case-ablation-subgrid}
     b: {store: records/reference-case-ablation-calibrated-radius}
-  - label: "ridge length 0.5 d vs 1 d (screening, sub-grid walls)"
-    a: {store: records/reference-case-ablation-subgrid}
+  - label: "pressure-gradient force off vs on (screening, snapped w/d 1.833)"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
+    b: {store: records/reference-case-ablation-snapped-no-pressure-force}
+  - label: "ridge length 0.5 d vs 1 d (screening, snapped w/d 1.833)"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-ridge-length-0.5}
-  - label: "ridge length 2 d vs 1 d (screening, sub-grid walls)"
-    a: {store: records/reference-case-ablation-subgrid}
+  - label: "ridge length 2 d vs 1 d (screening, snapped w/d 1.833)"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-ridge-length-2}
