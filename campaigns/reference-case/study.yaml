@@ -44,6 +44,12 @@ sections:
       geometry and seeds). The paper's own LBM (TCLB, models/particles/d3q27_PSM) weights the body
       force by (1 − B) like this solver, so its particles felt G V_p only if its LIGGGHTS input
       added it; the paper does not say. The sub-grid-wall variant above failed numerically.
+  - title: "Ablation: calibrated hydrodynamic radius R + ΔR (screening numerics, snapped w/d 1.833), φ̄ 0.14"
+    store: records/reference-case-ablation-snapped-calibrated-radius
+    note: >
+      Paired with the width-screening w/d 1.8 point. Particles are mapped at R + ΔR (ΔR 0.266 δx)
+      so the PSM sphere's drag matches Zick & Homsy at d/δx 6 (the nominal sphere's drag is 26 %
+      from it there: the tier's sphere_drag error); contacts keep the physical radius.
   - title: "Ablation: ridge length 0.5 d instead of 1 d (screening, snapped w/d 1.833), φ̄ 0.14"
     store: records/reference-case-ablation-ridge-length-0.5
     note: >
@@ -74,6 +80,9 @@ comparisons:
   - label: "pressure-gradient force off vs on (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-snapped-no-pressure-force}
+  - label: "calibrated hydrodynamic radius vs nominal (screening numerics, snapped w/d 1.833)"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
+    b: {store: records/reference-case-ablation-snapped-calibrated-radius}
   - label: "ridge length 0.5 d vs 1 d (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-ridge-length-0.5}
