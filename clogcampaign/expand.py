@@ -66,7 +66,8 @@ def points(spec: CampaignSpec) -> list[Point]:
 #: is left out of the trial identity, so the identities and seeds of stored campaigns (committed
 #: records under records/) stay what they were; a key set to anything else enters the identity.
 LATE_SCENE_KEYS = {"hydrodynamic_radius": "nominal", "walls": "bounce_back", "psm_weighting": "B2",
-                   "solid_operator": "nebb", "backend": "cpu", "pressure_force": True}
+                   "solid_operator": "nebb", "backend": "cpu", "pressure_force": True,
+                   "mapping": "linear"}
 
 
 def scene_identity(spec: CampaignSpec) -> dict:

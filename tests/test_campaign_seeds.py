@@ -63,3 +63,22 @@ def test_clog_trial_takes_the_campaign_trials_seed_under_point_seeds(tmp_path):
     for phi, k in ((0.1, 0), (0.2, 2)):
         _, info = run_single(path, [f"phi={phi}"], k)
         assert info["seed"] == planned[(phi, k)]
+
+
+def test_tclb_mapping_is_a_late_key_paired_on_the_same_seeds_and_cpu_only():
+    """scene.mapping: linear (default) leaves every identity as it was; tclb is a different trial
+    on the same seeds, reaches the solver's Scene, and is refused with backend cuda."""
+    import pytest
+    from clogcampaign.errors import CampaignError
+    from solver.trial.run import Scene
+    base = BASE.format(stop=10, extra="seeds: point")
+    lin = trials(parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: linear")))
+    spec = parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: tclb"))
+    tc = trials(spec)
+    assert [t.trial_id for t in lin] == [t.trial_id for t in _trials(10, "seeds: point")]
+    assert all(x.trial_id != y.trial_id and x.seed == y.seed for x, y in zip(lin, tc))
+    assert Scene.from_campaign(tc[0].point.params, spec.scene).mapping == "tclb"
+    with pytest.raises(CampaignError, match="scene.mapping"):
+        parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: tclb, backend: cuda"))
+    with pytest.raises(CampaignError, match="scene.mapping"):
+        parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: exact"))

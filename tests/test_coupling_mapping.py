@@ -501,3 +501,54 @@ def test_wall_lines_mask_read_only_where_walls_are():
     assert (a.eps[mask.reshape(-1)[a.node] == 0] > 0).any()
     with pytest.raises(ParameterError, match="wall_lines"):
         build_node_map(pos, 4.0, GRID, solid_mask=mask, wall_lines=wl[:-1])
+
+
+def test_tclb_rule_reach_plain_mean_and_whole_node_force():
+    """mapping "tclb" (the paper's own code's rule, an ablation): a particle takes part at every
+    node within R + √3 of its centre; at a node with Σε > 0, u_s is the plain mean of the
+    velocities v + ω × r of the particles taking part (covering it or not) and each receives the
+    node's whole force. A lone particle's B, u_s, force and torque equal the production rule's
+    (≤ 1e-14 relative); a close pair's forces add to more than the nodes' (counted once per
+    particle) and each particle's force is the sum of the node forces where it takes part."""
+    tau = 1.0
+    R = 3.5
+    rng = np.random.default_rng(5)
+    F = rng.standard_normal(GRID.shape + (3,))
+    # lone particle: the same numbers as the production rule
+    one = np.array([[9.3, 10.1, 11.7]])
+    v1, w1 = np.array([[1e-3, -2e-3, 3e-3]]), np.array([[1e-4, 2e-4, -3e-4]])
+    out = {}
+    for method in ("linear", "tclb"):
+        cp = Coupler(GRID, tau)
+        m = build_node_map(one, R, GRID, method=method)
+        B, us = _fields(GRID)
+        cp.scatter(m, v1, w1, B, us)
+        out[method] = (B.copy(), us.copy(), *cp.gather(m, F), m)
+    (Bl, ul, fl, tl, ml), (Bt, ut, ft, tt, mt) = out["linear"], out["tclb"]
+    assert mt.n_entries > ml.n_entries                    # the wider reach, ε = 0 out there
+    r = np.linalg.norm(mt.rel, axis=1)
+    assert r.max() < R + math.sqrt(3) and np.all(mt.eps[r > R + 0.5] == 0.0)
+    assert np.array_equal(Bl, Bt) and np.abs(ul - ut).max() <= 1e-14 * np.abs(ul).max()
+    assert np.allclose(ft, fl, rtol=1e-14, atol=0) and np.allclose(tt, tl, rtol=1e-13, atol=1e-15)
+    # a pair 7.5 apart (gap 0.5): nodes of each within √3 of the other's surface
+    pos = np.array([[9.0, 10.0, 8.0], [9.0, 10.0, 15.5]])
+    vel = np.array([[0.0, 0.0, 1e-3], [0.0, 0.0, 3e-3]])
+    cp = Coupler(GRID, tau)
+    m = build_node_map(pos, R, GRID, method="tclb")
+    B, us = _fields(GRID)
+    cp.scatter(m, vel, np.zeros((2, 3)), B, us)
+    Bf, usf = B.reshape(-1), us.reshape(-1, 3)
+    owner = np.repeat([0, 1], np.diff(m.offsets))
+    both = np.intersect1d(m.node[owner == 0], m.node[owner == 1])
+    covered = both[Bf[both] > 0]
+    assert len(covered) > 0
+    assert np.allclose(usf[covered, 2], 2e-3, rtol=1e-14)            # the plain mean
+    f, _ = cp.gather(m, F)
+    Ff = F.reshape(-1, 3)
+    for p in (0, 1):
+        nodes = m.node[(owner == p) & (m.share == 1.0)]
+        assert np.all(Bf[nodes] > 0) and np.allclose(f[p], Ff[nodes].sum(0), rtol=1e-12)
+    once = np.unique(m.node[m.share == 1.0])
+    assert not np.allclose(f.sum(0), Ff[once].sum(0), rtol=1e-6)     # the shared nodes twice
+    cp.clear(m, B, us)
+    assert not B.any() and not us.any() and not cp.eps_sum.any() and not cp._count.any()

@@ -50,6 +50,13 @@ sections:
       Paired with the width-screening w/d 1.8 point. Particles are mapped at R + ΔR (ΔR 0.266 δx)
       so the PSM sphere's drag matches Zick & Homsy at d/δx 6 (the nominal sphere's drag is 26 %
       from it there: the tier's sphere_drag error); contacts keep the physical radius.
+  - title: "Ablation: the paper's own PSM sharing rule (screening, snapped w/d 1.833), φ̄ 0.14"
+    store: records/reference-case-ablation-snapped-tclb-mapping
+    note: >
+      scene.mapping tclb, the rule of the paper's LBM code: every particle within R + √3 δx of a
+      node takes part there, the solid velocity is the plain mean of theirs, and each receives
+      the node's whole force (so forces at contacts count once per particle). Paired with the
+      width-screening w/d 1.8 point.
   - title: "Ablation: ridge length 0.5 d instead of 1 d (screening, snapped w/d 1.833), φ̄ 0.14"
     store: records/reference-case-ablation-ridge-length-0.5
     note: >
@@ -83,6 +90,9 @@ comparisons:
   - label: "calibrated hydrodynamic radius vs nominal (screening numerics, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-snapped-calibrated-radius}
+  - label: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833)"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
+    b: {store: records/reference-case-ablation-snapped-tclb-mapping}
   - label: "ridge length 0.5 d vs 1 d (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-ridge-length-0.5}

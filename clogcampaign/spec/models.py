@@ -99,6 +99,11 @@ class SceneSpec(_Strict):
     pressure_force: bool = Field(_Scene.pressure_force, strict=True, description=(
         "the pressure-gradient force G V_p on each particle (the project's addition: the body "
         "force stands for the pressure gradient; §2 does not say); false is an ablation"))
+    mapping: Literal["linear", "tclb"] = Field(_Scene.mapping, description=(
+        "particles onto nodes: linear (the linear ε, ε-weighted solid velocity, force split by "
+        "ε share) or tclb (the paper's own code's rule: every particle within R + √3 of a node "
+        "takes part, plain mean velocity, each gets the node's whole force; an ablation, cpu "
+        "backend only)"))
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 
@@ -143,6 +148,11 @@ class SceneSpec(_Strict):
                     "{given} is refused under fidelity: {tier} (a named tier keeps the paper's "
                     "PSM, B2 + nebb); use fidelity: custom",
                     {"field": k, "given": getattr(self, k), "tier": self.fidelity})
+        if self.mapping == "tclb" and self.backend != "cpu":
+            raise PydanticCustomError(
+                "tclb_backend", "tclb runs on the cpu backend only (its sharing rule has no cuda "
+                "kernel); allowed with backend {backend}: linear",
+                {"field": "mapping", "backend": self.backend})
         if self.collision == "bgk" and self.tau != 1.0:
             # BGK's wall location and viscosity-dependent error are tau dependent; docs/design.md
             # §4 uses TRT for tau != 1.

@@ -125,8 +125,7 @@ def _pydantic_error(exc: ValidationError, lines, source) -> CampaignError:
     # pydantic adds union-member names (e.g. 'float', 'list[float]', 'RangeStep') to loc; drop them
     clean = tuple(p for p in loc if isinstance(p, int) or not _is_type_tag(str(p)))
     msg = err["msg"]
-    if err["type"] in ("tier_conflict", "calibrated_tier", "subgrid_paper", "psm_variant_tier",
-                       "solver_check"):
+    if "field" in (err.get("ctx") or {}):     # our model checks name the field they refuse
         clean = clean + (err["ctx"]["field"],)
     if err["type"] == "extra_forbidden":
         msg = "unknown key"

@@ -11,7 +11,7 @@ from numba import njit
 
 from ..lbm.psm import eps_node, psm_weight, visit_radius
 
-__all__ = ["_gather_into", '_irange', '_wrap', '_segments', '_build', '_expand', '_near_flags', '_sum_eps', '_scatter_own', '_scatter_shared', '_scatter_all', '_gather', '_gather_clear', '_clear', '_clear_fields']
+__all__ = ["_gather_into", '_irange', '_wrap', '_segments', '_build', '_expand', '_near_flags', '_sum_eps', '_scatter_own', '_scatter_shared', '_scatter_all', '_scatter_tclb', '_gather', '_gather_clear', '_clear', '_clear_fields']
 
 
 @njit(cache=True)
@@ -46,8 +46,9 @@ def _segments(p, pos, rad, nx, ny, nz, ox, pz, method, write, s0, e0,
     R = rad[p]
     r_out = visit_radius(R, method)
     r_out2 = r_out * r_out
-    ilo, ihi = _irange(cx, R, ox, nx, False)
-    jlo, jhi = _irange(cy, R, 0.0, ny, True)
+    Rb = r_out - 1.0 if r_out - 1.0 > R else R     # _irange covers R + 1: wider only for "tclb"
+    ilo, ihi = _irange(cx, Rb, ox, nx, False)
+    jlo, jhi = _irange(cy, Rb, 0.0, ny, True)
     ns = 0
     ne = 0
     for i in range(ilo, ihi + 1):
@@ -313,6 +314,54 @@ def _scatter_all(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, 
                  vel, omg, tau, weighting, eps_field, B, us, ns, cs, share)
     _scatter_shared(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, near,
                     vel, omg, tau, weighting, eps_field, B, us, ns, cs, share)
+
+
+@njit(cache=True)
+def _scatter_tclb(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, vel, omg,
+                  tau, weighting, eps_field, count, B, us, ns, cs, share):
+    """The sharing rule of the paper's own PSM code (TCLB ``models/particles/d3q27_PSM``, read
+    2026-12-24; an ablation, docs/design.md §8): every particle whose centre lies within R + √3
+    of a node takes part there, covering it or not. B = B(min(Σε, 1)); the solid velocity is the
+    plain mean of their velocities v + ω × r (not ε-weighted); each of them receives the node's
+    whole force (share 1 wherever Σε > 0, so forces at shared nodes count once per particle).
+    Serial. ``count`` (flat, grid.size, zero on entry) is zero again on return; the workspace
+    ``eps_field`` is cleared with B and u_s (the map's ``near`` flags are all 1)."""
+    n = seg_ptr.shape[0] - 1
+    for p in range(n):                       # Σε and the number of particles per node
+        for s in range(seg_ptr[p], seg_ptr[p + 1]):
+            base = seg_base[s]
+            k0 = seg_k0[s]
+            e0 = seg_start[s]
+            for q in range(seg_len[s]):
+                m = base + (_wrap(k0 + q, nz) if pz else k0 + q)
+                eps_field[m] += eps[e0 + q]
+                count[m] += 1.0
+    for p in range(n):
+        for s in range(seg_ptr[p], seg_ptr[p + 1]):
+            base = seg_base[s]
+            k0 = seg_k0[s]
+            e0 = seg_start[s]
+            rx = seg_d[s, 0]
+            ry = seg_d[s, 1]
+            rz0 = seg_d[s, 2]
+            for q in range(seg_len[s]):
+                m = base + (_wrap(k0 + q, nz) if pz else k0 + q)
+                es = eps_field[m]
+                if es <= 0.0:
+                    share[e0 + q] = 0.0
+                    continue
+                share[e0 + q] = 1.0
+                rz = rz0 + q
+                c = count[m]
+                us[m * ns] += (vel[p, 0] + omg[p, 1] * rz - omg[p, 2] * ry) / c
+                us[m * ns + cs] += (vel[p, 1] + omg[p, 2] * rx - omg[p, 0] * rz) / c
+                us[m * ns + 2 * cs] += (vel[p, 2] + omg[p, 0] * ry - omg[p, 1] * rx) / c
+                B[m] = psm_weight(es if es < 1.0 else 1.0, tau, weighting)
+    for s in range(seg_base.shape[0]):
+        base = seg_base[s]
+        k0 = seg_k0[s]
+        for q in range(seg_len[s]):
+            count[base + (_wrap(k0 + q, nz) if pz else k0 + q)] = 0.0
 
 
 @njit(cache=True)

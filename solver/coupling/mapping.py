@@ -48,6 +48,11 @@ split back with ``share_p = ε_p / Σ ε_q`` (uncapped sum, so shares at a node 
 Σ_particles F_p = Σ_covered nodes F_n). Torque about each particle's centre uses the node centre's
 minimum-image displacement from that centre.
 
+``method="tclb"`` (an ablation): the paper's own code's rule. Every particle whose centre lies
+within R + √3 of a node takes part there, whatever its ε. u_s is the plain mean of their
+velocities, and each of them gets the node's whole F_n, so Σ_particles F_p ≥ Σ_nodes F_n
+(:func:`_scatter_tclb`).
+
 Typical step (the join), with ``fluid = solver.lbm.fluid.Fluid(..., psm=True)`` whose ``B``
 (nx, ny, nz), ``us`` and ``force`` (3, nx, ny, nz) are taken in place::
 
@@ -68,7 +73,8 @@ from ..errors import ParameterError
 from ..lbm.psm import EPS_METHODS, visit_radius, weighting_code
 from .map_kernels import (  # noqa: F401  (the kernels, re-exported)
     _irange, _wrap, _segments, _build, _expand, _near_flags, _sum_eps,
-    _scatter_own, _scatter_shared, _scatter_all, _gather, _gather_clear, _clear, _clear_fields)
+    _scatter_own, _scatter_shared, _scatter_all, _scatter_tclb, _gather, _gather_clear, _clear,
+    _clear_fields)
 
 METHODS = EPS_METHODS
 
@@ -113,7 +119,8 @@ class NodeMap:
     ε_p/Σ_q ε_q at the node (0 where Σε = 0), filled by :meth:`Coupler.scatter` (NaN before).
     ``near`` (uint8 per particle): 1 where another particle's node set may overlap this one's
     (centres within the sum of their visiting radii); the others own all their nodes and skip the
-    Σε workspace. None = all near.
+    Σε workspace. None = all near. ``method``: the :data:`METHODS` code it was built with (2,
+    "tclb": the paper's code's sharing rule at scatter, :func:`_scatter_tclb`).
     """
 
     offsets: np.ndarray
@@ -128,6 +135,7 @@ class NodeMap:
     nz: int
     periodic_z: bool
     near: np.ndarray | None = None
+    method: int = 0
 
     def __post_init__(self):
         if self.near is None:
@@ -219,8 +227,12 @@ def build_node_map(pos_lu, radius_lu, grid: NodeGrid, *, method: str = "linear",
             raise ParameterError("coupling.wall_lines", f"must be uint8 of shape ({grid.nx * grid.ny},)")
     out = _build(pos, rad, int(grid.nx), int(grid.ny), int(grid.nz), float(grid.o_x),
                  bool(grid.periodic_z), METHODS[method], int(n_sub), mask, use_mask, wl)
-    near = _near_flags(pos, rad, METHODS[method], int(grid.ny), int(grid.nz), bool(grid.periodic_z))
-    return NodeMap(*out, np.full(len(out[-1]), np.nan), int(grid.nz), bool(grid.periodic_z), near)
+    if method == "tclb":           # every particle takes part in the shared-node passes
+        near = np.ones(n, dtype=np.uint8)
+    else:
+        near = _near_flags(pos, rad, METHODS[method], int(grid.ny), int(grid.nz), bool(grid.periodic_z))
+    return NodeMap(*out, np.full(len(out[-1]), np.nan), int(grid.nz), bool(grid.periodic_z), near,
+                   METHODS[method])
 
 
 def _flat_scalar(arr, grid: NodeGrid, name: str):
@@ -265,11 +277,13 @@ class Coupler:
         self.weighting = weighting
         self._weighting_code = weighting_code(weighting)
         self.eps_sum = np.zeros(grid.size)
+        self._count = None         # particles per node, for the "tclb" rule (allocated on use)
         self._last = None          # the map of the last scatter (for solid_fraction)
 
     def scatter(self, nmap: NodeMap, vel_lu, omega_lu, B, u_s) -> None:
         """Write B and the ε-weighted solid velocity u_s = v_p + ω_p × (x − x_p) at every covered
-        node; fill ``nmap.share``. The workspace, B and u_s must be zero at the mapped nodes
+        node; fill ``nmap.share``. (A map built with method "tclb" takes the paper's code's rule
+        instead: :func:`_scatter_tclb`.) The workspace, B and u_s must be zero at the mapped nodes
         (fresh, or :meth:`clear` after the previous step).
 
         One compiled, serial call: Σε per node over the ``near`` particles, then the nodes each
@@ -280,8 +294,15 @@ class Coupler:
         omg = np.ascontiguousarray(omega_lu, dtype=np.float64).reshape(n, 3)
         Bf = _flat_scalar(B, self.grid, "B")
         usf, ns, cs = _flat_vector(u_s, self.grid, "u_s")
-        _scatter_all(*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, nmap.near, vel, omg,
-                     self.tau, self._weighting_code, self.eps_sum, Bf, usf, ns, cs, nmap.share)
+        if nmap.method == METHODS["tclb"]:
+            if self._count is None:
+                self._count = np.zeros(self.grid.size)
+            _scatter_tclb(*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, vel, omg, self.tau,
+                          self._weighting_code, self.eps_sum, self._count, Bf, usf, ns, cs,
+                          nmap.share)
+        else:
+            _scatter_all(*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, nmap.near, vel, omg,
+                         self.tau, self._weighting_code, self.eps_sum, Bf, usf, ns, cs, nmap.share)
         self._last = nmap
 
     def gather(self, nmap: NodeMap, F_node) -> tuple[np.ndarray, np.ndarray]:

@@ -18,7 +18,9 @@ radius_offset_lu=0.0)``
     ``fluid``: a Fluid created with ``psm=True`` (its ``solid`` mask holds the walls; mapped
     nodes on it get ε = 0); ``dem``: a DEM whose Geometry matches the lattice (x_hi = upper
     recessed plane × δx, h = ny δx, l = nz δx); ``n_sub``: DEM sub-steps per LBM step;
-    ``method``: "linear" (production ε) or "exact" (``exact_n_sub``³ sub-samples per node);
+    ``method``: "linear" (production ε) or "exact" (``exact_n_sub``³ sub-samples per node), or
+    "tclb" (the linear ε with the paper's code's reach and sharing rule: an ablation,
+    :mod:`solver.coupling.mapping`);
     ``apply_torque``: give the DEM the hydrodynamic torque as well (computed always, the paper
     does not apply it, §2.2); ``body_force_per_volume_si``: a force per particle volume (N m⁻³,
     3-vector) added to every particle — in the test cell the driving pressure gradient G ẑ,

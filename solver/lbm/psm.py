@@ -65,9 +65,15 @@ def weighting_code(name: str) -> int:
 
 #: constant of the linear ε approximation (Noble & Torczynski 1998, as in the paper's TCLB code)
 LINEAR_A = 0.084
-#: ε methods by name: the linear approximation (production) and n³ sub-sampling (verification)
-EPS_METHODS = {"linear": 0, "exact": 1}
+#: ε methods by name: the linear approximation (production), n³ sub-sampling (verification), and
+#: "tclb": the linear ε with the paper's own code's reach and sharing rule (an ablation; the
+#: mapping visits nodes within R + √3 and :func:`solver.coupling.map_kernels._scatter_tclb`
+#: documents the rule)
+EPS_METHODS = {"linear": 0, "exact": 1, "tclb": 2}
 _HALF_DIAG = 0.8660254037844386   # √3/2: half the diagonal of a unit cell
+#: TCLB's reach (``models/particles/d3q27_PSM``): a particle takes part at every node whose centre
+#: lies within R + √3 of its centre (its surface within √3 δx of the node)
+TCLB_REACH = 1.7320508075688772
 
 
 @njit(cache=True)
@@ -89,13 +95,13 @@ def eps_linear(r, R):
 def eps_node(dx, dy, dz, R, method, nsub):
     """ε of the node whose centre is at (dx, dy, dz) from the centre of a sphere of radius R.
 
-    ``method`` 0: :func:`eps_linear`; 1: the volume fraction of the node's unit cell inside the
+    ``method`` 0 and 2: :func:`eps_linear`; 1: the volume fraction of the node's unit cell inside the
     sphere by midpoint sub-sampling with ``nsub``³ points (cells wholly inside or outside are
     classified without sampling). Lattice units. The one definition the coupling's mapping and
     the verification helpers below both use.
     """
     r = math.sqrt(dx * dx + dy * dy + dz * dz)      # math, not np: numba-cuda has no scalar np.sqrt
-    if method == 0:
+    if method != 1:
         return eps_linear(r, R)
     if r + _HALF_DIAG <= R:
         return 1.0
@@ -122,8 +128,11 @@ def eps_node(dx, dy, dz, R, method, nsub):
 @njit(cache=True)
 def visit_radius(R, method):
     """Radius about a sphere's centre beyond which no node centre has ε > 0 (lattice units):
-    R + ½ − 0.084/R for the linear ε, R + √3/2 for the sub-sampled one."""
-    return R + 0.5 - LINEAR_A / R if method == 0 else R + _HALF_DIAG
+    R + ½ − 0.084/R for the linear ε, R + √3/2 for the sub-sampled one; for "tclb" the radius of
+    the nodes a particle takes part in, R + √3 (its ε is 0 beyond R + ½ − 0.084/R)."""
+    if method == 0:
+        return R + 0.5 - LINEAR_A / R
+    return R + _HALF_DIAG if method == 1 else R + TCLB_REACH
 
 
 @njit(cache=True)

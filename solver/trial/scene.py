@@ -131,8 +131,8 @@ class Scene:
         if self.precision not in ("f64", "f32"):
             raise ParameterError("precision", f"must be 'f64' or 'f32', got {self.precision!r}")
         _backend.check_name(self.backend)
-        if self.mapping not in ("linear", "exact"):
-            raise ParameterError("mapping", f"must be 'linear' or 'exact', got {self.mapping!r}")
+        if self.mapping not in ("linear", "exact", "tclb"):
+            raise ParameterError("mapping", f"must be 'linear', 'exact' or 'tclb', got {self.mapping!r}")
         if self.init_flow not in ("poiseuille", "rest"):
             raise ParameterError("init_flow", f"must be 'poiseuille' or 'rest', got {self.init_flow!r}")
         if int(self.health_every) < 1:
@@ -247,6 +247,7 @@ class Scene:
             psm_weighting=str(getattr(s, "psm_weighting", cls.psm_weighting)),
             solid_operator=str(getattr(s, "solid_operator", cls.solid_operator)),
             pressure_force=bool(getattr(s, "pressure_force", cls.pressure_force)),
+            mapping=str(getattr(s, "mapping", cls.mapping)),
             dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
             restitution=float(s.dem.restitution))
