@@ -10,7 +10,7 @@ import numpy as np
 import xarray as xr
 
 from .errors import CampaignError
-from .expand import points as expand_points, trial_identity, trial_seed
+from .expand import points as expand_points, seed_key, trial_identity, trial_seed
 from .models import get_model
 from .provenance import code_version
 from .spec import (AXIS_RANGES, CampaignSpec, dim_name, dims, grid_values, is_adaptive,
@@ -105,7 +105,7 @@ def _grid_layout(spec: CampaignSpec) -> dict:
         for t in range(spec.trials):
             tid = trial_identity(spec, p, t)
             ids[tid] = p.index + (t,)
-            seed_of[tid] = trial_seed(spec.seed, tid)
+            seed_of[tid] = trial_seed(spec.seed, seed_key(spec, p, t, tid))   # as clog run's
     return {"values": values, "groups": groups, "points": pts, "shape": shape, "ids": ids,
             "seeds": seed_of, "unused": None, "attrs": {"trials": int(spec.trials)}}
 

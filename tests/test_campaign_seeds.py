@@ -82,3 +82,17 @@ def test_tclb_mapping_is_a_late_key_paired_on_the_same_seeds_and_cpu_only():
         parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: tclb, backend: cuda"))
     with pytest.raises(CampaignError, match="scene.mapping"):
         parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: exact"))
+
+
+def test_collected_dataset_stores_the_seed_each_trial_ran_with(tmp_path):
+    """The dataset's ``seed`` is the seed clog run gives each trial, also under ``seeds: point``
+    (it was the identity's seed there, which no trial ran with)."""
+    import xarray as xr
+    from campaign_helpers import run_clog, write_campaign
+    text = ("name: s\nseed: 5\ntrials: 3\nseeds: point\nmodel: synthetic-logistic\n"
+            "synthetic: {phi50: 0.12, width: 0.03}\ngrid: {phi: [0.1, 0.2]}\n")
+    camp = write_campaign(tmp_path, name="s", text=text)
+    run_clog("run", str(camp), "--no-progress", cwd=tmp_path, check=True)
+    ds = xr.open_dataset(tmp_path / "runs" / "s" / "dataset.nc")
+    for t in trials(parse_campaign(text)):
+        assert int(ds["seed"].sel(phi=t.point.params["phi"], trial=t.trial)) == t.seed
