@@ -112,6 +112,64 @@ def final_exits(ds: xr.Dataset) -> np.ndarray:
     return last[status == "done"]
 
 
+def trial_outcomes(ds: xr.Dataset, select: dict) -> dict:
+    """{(φ̄, seed): outcome in words} of every trial of the selected point: "clog D̄ 87", "no clog
+    (1 150 exits)", "failed", "pending"."""
+    sub = _subset(ds, select)
+    out = {}
+    for phi in np.asarray(sub["phi"]).ravel():
+        c = sub.sel(phi=phi)
+        st = np.asarray(c["status"]).astype(str).ravel()
+        seeds = np.asarray(c["seed"]).ravel()
+        clogged = np.asarray(c["clogged"]).ravel()
+        dclog = np.asarray(c["D_clog"], dtype=float).ravel()
+        ex = np.asarray(c["ts_exits"], dtype=float).reshape(len(st), -1)
+        for i, sd in enumerate(seeds):
+            if st[i] == "done":
+                last = np.nanmax(ex[i]) if np.isfinite(ex[i]).any() else float("nan")
+                w = f"clog D̄ {dclog[i]:.0f}" if bool(clogged[i]) else f"no clog ({last:.0f} exits)"
+            else:
+                w = st[i]
+            out[(float(phi), int(sd))] = (w, st[i] == "done", bool(clogged[i]))
+    return out
+
+
+def paired_rows(study: Study, ds_of) -> list[str]:
+    """The comparisons trial by trial where baseline and variant ran the same seed (the ablations
+    use ``seeds: point``): each pair's outcomes, and over the pairs done on both sides the exact
+    two-sided sign test of the discordant pairs (McNemar's exact test)."""
+    from scipy.stats import binomtest
+    L = ["", "The same comparisons trial by trial, where both ran the same injection seed (a paired "
+         "design: the same particles enter at the same places and times until the variant's physics "
+         "moves them). Discordant pairs: one side clogged, the other not; the exact test asks "
+         "whether they lean one way (McNemar, two-sided).", "",
+         "| comparison | φ̄ | seed | baseline | variant |", "|---|---|---|---|---|"]
+    summary = []
+    for cmp in study.comparisons:
+        da, db = ds_of(cmp.a.store), ds_of(cmp.b.store)
+        if da is None or db is None or "seed" not in da or "seed" not in db:
+            continue
+        oa, ob = trial_outcomes(da, cmp.a.select), trial_outcomes(db, cmp.b.select)
+        common = sorted(set(oa) & set(ob))
+        up = down = both = 0
+        for key in common:
+            (wa, done_a, ka), (wb, done_b, kb) = oa[key], ob[key]
+            L.append(f"| {cmp.label} | {key[0]:g} | {key[1]} | {wa} | {wb} |")
+            if done_a and done_b:
+                both += 1
+                up += int(kb and not ka)
+                down += int(ka and not kb)
+        if both:
+            n = up + down
+            p = binomtest(up, n, 0.5).pvalue if n else 1.0
+            summary.append(f"- {cmp.label}: {both} pair(s) done on both sides; the variant clogged "
+                           f"where the baseline did not in {up}, the reverse in {down} "
+                           f"(exact sign test p = {p:.3g}).")
+    if len(L) == 6:
+        return ["", "No comparison has a seed run on both sides yet."]
+    return L + [""] + (summary or ["No pair is done on both sides yet."])
+
+
 def _fmt(x, nd=2):
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
 
@@ -303,6 +361,7 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
                 L.append(f"| {cmp.label} | {phi:g} | {a.clogged}/{a.done} | {b.clogged}/{b.done} | "
                          f"{k.diff:+.2f} | [{k.diff_ci[0]:+.2f}, {k.diff_ci[1]:+.2f}] | "
                          f"{k.p_fisher:.3g} | {k.p_barnard:.3g} |")
+        L += paired_rows(study, ds_of)
         L.append("")
     L += ["## Does a two-particle arch hold? (stand-alone DEM)", ""]
     if arch is None:

@@ -98,3 +98,32 @@ def test_bad_study_is_one_line_exit_2_nothing_written(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "sections.0" in err
     assert not doc.exists() and not (tmp_path / "page").exists()
+
+
+def test_comparison_trial_by_trial_pairs_equal_seeds_and_counts_discordant_pairs(tmp_path):
+    """Two campaigns that differ only in what a trial does (here the synthetic model's φ̄50) run
+    the same seeds under seeds: point: every (φ̄, trial) of a point is a pair, and the sign test
+    counts the pairs where exactly one side clogged. Two grid points (w/d 1.7 and 1.8) are not
+    paired: seeds: point pairs campaigns, not points."""
+    import xarray as xr
+    for name, phi50 in (("base", 0.10), ("var", 0.13)):
+        f = tmp_path / f"{name}.yaml"
+        f.write_text(CAMPAIGN.format(name=name, phi50=phi50) + "seeds: point\n")
+        run_clog("run", str(f), "--store", str(tmp_path / name), "--no-progress", cwd=tmp_path, check=True)
+    (tmp_path / "study.yaml").write_text(STUDY + """  - label: "later clogging"
+    a: {store: base, select: {w_d: 1.8}}
+    b: {store: var, select: {w_d: 1.8}}
+""")
+    doc = tmp_path / "page.md"
+    assert rc.main([str(tmp_path / "study.yaml"), "--root", str(tmp_path), "--doc", str(doc)]) == 0
+    text = doc.read_text()
+    da = xr.open_dataset(tmp_path / "base" / "dataset.nc").sel(w_d=1.8)
+    db = xr.open_dataset(tmp_path / "var" / "dataset.nc").sel(w_d=1.8)
+    assert (da["seed"].values == db["seed"].values).all()
+    a, b = da["clogged"].values.astype(bool), db["clogged"].values.astype(bool)
+    seed = int(da["seed"].sel(phi=0.07, trial=0))
+    assert f"| later clogging | 0.07 | {seed} | " in text
+    up, down = int((b & ~a).sum()), int((a & ~b).sum())
+    assert (f"- later clogging: 12 pair(s) done on both sides; the variant clogged where the "
+            f"baseline did not in {up}, the reverse in {down}") in text
+    assert "| w/d 1.7 vs 1.8 | 0.07 | " + str(seed) not in text      # not a pair

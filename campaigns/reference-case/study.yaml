@@ -17,6 +17,9 @@ sections:
     note: >
       At constant G. At W_r = w + a = 2 d two wall-riding particles touch only when exactly side by
       side; at W_r 1.833 d they touch up to a spanwise offset of 0.55 d (the arch-hold section).
+      The two widths are two grid points, so they ran different seeds (seeds: point gives
+      campaigns that differ only in the scene the same seeds at the same point, as the ablations
+      below use; the campaign file's comment that says otherwise is wrong).
   - title: "Screening tier with sub-grid walls: exact w/d 1.8, a/d 0.1 (W_r 1.9 d), φ̄ 0.14"
     store: records/reference-case-ablation-subgrid
     note: >
