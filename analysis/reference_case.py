@@ -236,22 +236,28 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
             ip = (np.asarray(s["arches_broke_in_place"]).ravel()[ok] if "arches_broke_in_place" in s
                   else np.full(int(ok.sum()), -1))
             life = np.asarray(s["arch_lifetime_D_median"], dtype=float).ravel()[ok]
+            cover = (np.asarray(s["arch_span_cover_max"], dtype=float).ravel()[ok]
+                     if "arch_span_cover_max" in s else np.full(int(ok.sum()), np.nan))
             tot_ip += int(ip[ip >= 0].sum())
             tot_b += int(b[ip >= 0].sum())
             rows.append(f"| {', '.join(f'{k} {v:g}' for k, v in p.items())} | {phi:g} | {int(ok.sum())} | "
                         f"{', '.join(str(int(x)) for x in f[ok])} | {', '.join(str(int(x)) for x in b)} | "
                         f"{', '.join(str(int(x)) for x in c)} | "
                         f"{', '.join(str(int(x)) if x >= 0 else 'not recorded' for x in ip)} | "
-                        f"{', '.join(_fmt(float(x)) for x in life)} |")
+                        f"{', '.join(_fmt(float(x)) for x in life)} | "
+                        f"{', '.join(_fmt(float(x)) if np.isfinite(x) else 'not recorded' for x in cover)} |")
     if not rows:
         return []
     return ["", "Arches during the trials (the arch timeline, every 0.25 d/⟨v⟩ and at the end: spanning sets of stationary "
             "particles, matched across observations; a break is *at the Coulomb limit* when a contact of "
             "the chain had |F_t| ≥ 0.99 μF_n when last seen; *in place* when every position its chain "
             "particles had when last seen was still occupied within 0.25 d: the arch stopped being a "
-            "stationary wall-to-wall chain without a particle leaving, so it did not fail). Per trial:", "",
-            "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | broken in place | median lifetime (D̄) |",
-            "|---|---|---|---|---|---|---|---|"] + rows + ([
+            "stationary wall-to-wall chain without a particle leaving, so it did not fail; *span "
+            "covered*: the largest fraction of the spanwise period that the arches at one place "
+            "(within 1 d in z) covered at one observation, 1 for a wall of arches across the span, "
+            "0.13 for one particle). Per trial:", "",
+            "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | broken in place | median lifetime (D̄) | span covered (max) |",
+            "|---|---|---|---|---|---|---|---|---|"] + rows + ([
             "", f"Over the trials that record the break's mode: {tot_ip} of {tot_b} breaks were in place"
             + ("; those arches did not fail: their particles stayed put while the census lost them "
                "(a particle's speed above the stationary 1 % of ⟨v⟩ at the observation, or a contact "

@@ -36,6 +36,9 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
                                              "occupied (within 0.25 d) at the break: not failed; "
                                              "-1 not recorded"),
     "arch_lifetime_D_median": ("f8", math.nan, "1", "median lifetime of the broken arches (D)"),
+    "arch_span_cover_max": ("f8", math.nan, "1", "largest fraction of the span that the arches at "
+                                                 "one place covered at one observation; NaN not "
+                                                 "recorded"),
 }
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),
            "exits": ("ts_exits", "1", "cumulative particle exits"),

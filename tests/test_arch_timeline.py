@@ -73,7 +73,8 @@ def test_checkpoint_round_trip_continues_the_same_timeline():
     b.load_state_dict(a.state_dict())
     for t in (a, b):
         t.observe(0.25, [_arch(8.0)])
-    assert a.summary() == b.summary()
+    import json                          # NaN-aware: the coverage is NaN without members
+    assert json.dumps(a.summary(), sort_keys=True) == json.dumps(b.summary(), sort_keys=True)
 
 
 def test_coulomb_utilisation_of_a_pair_and_a_wall_contact():
@@ -96,3 +97,48 @@ def test_coulomb_utilisation_of_a_pair_and_a_wall_contact():
     assert math.isnan(coulomb_utilisation([0], pos, part[:, :1], hx[:, :1], R, mu=1.0, **kw))
     assert coulomb_utilisation([0], pos, part, hx, R, mu=0.5, **kw) == pytest.approx(2 * wall)
     assert SLIDING_U < 1.0
+
+
+def test_span_cover_is_the_union_of_the_particles_extents_around_the_period():
+    """2R = 1 on a period of 10: one particle covers 0.1; two touching 0.2; overlapping ones count
+    once; intervals across the seam wrap; a full row closes the period."""
+    from solver.trial.arch_track import span_cover
+    assert span_cover([], 0.5, 10.0) == 0.0
+    assert span_cover([3.0], 0.5, 10.0) == pytest.approx(0.1, abs=1e-15)
+    assert span_cover([3.0, 4.0], 0.5, 10.0) == pytest.approx(0.2, abs=1e-15)
+    assert span_cover([3.0, 3.5], 0.5, 10.0) == pytest.approx(0.15, abs=1e-15)
+    assert span_cover([9.8, 0.3], 0.5, 10.0) == pytest.approx(0.15, abs=1e-15)
+    assert span_cover(np.arange(10) + 0.5, 0.5, 10.0) == pytest.approx(1.0, abs=1e-15)
+
+
+def test_timeline_keeps_the_largest_coverage_of_one_place_and_its_mean():
+    """Arches within 1 d in z are one place (their members' extents join); arches farther apart
+    are two places; the record keeps the largest place's coverage, when, where, and its mean over
+    the observations; a checkpoint carries it."""
+    D = 1.0
+    tl = ArchTimeline(D, H)
+    a = dict(_arch(5.0), members_y=np.array([1.0, 2.0]))
+    b = dict(_arch(5.5, y=3.0), members_y=np.array([3.0]))          # same place as a: 3/6
+    c = dict(_arch(12.0), members_y=np.array([2.5, 3.5, 4.5, 5.5]))  # another place: 4/6
+    tl.observe(0.0, [a])
+    tl.observe(0.25, [a, b, c])
+    tl.observe(0.5, [])
+    s = tl.summary()
+    R = 0.5 * D
+    assert s["span_cover_max"] == pytest.approx(span_cover_ref([2.5, 3.5, 4.5, 5.5], R), abs=1e-4)
+    assert s["span_cover_max"] == pytest.approx(4 / 6, rel=1e-12)
+    assert s["span_cover_max_D"] == 0.25 and s["span_cover_max_z_d"] == pytest.approx(12.0 / D)
+    first = span_cover_ref([1.0, 2.0], R)
+    assert first == pytest.approx(2 / 6, abs=1e-4)
+    assert s["span_cover_mean"] == pytest.approx((2 / 6 + 4 / 6 + 0.0) / 3, rel=1e-12)
+    t = ArchTimeline(D, H)
+    t.load_state_dict(tl.state_dict())
+    assert t.summary()["span_cover_max"] == s["span_cover_max"]
+
+
+def span_cover_ref(y, R):
+    """Brute force: the fraction of 100 000 points of [0, H) within R of some y."""
+    g = (np.arange(100000) + 0.5) * H / 100000
+    d = np.abs(g[:, None] - np.asarray(y)[None, :])
+    d = np.minimum(d, H - d)
+    return float((d.min(axis=1) <= R).mean())

@@ -26,6 +26,15 @@ but they no longer form a stationary (|v| below the stationary fraction of ⟨v�
 contact chain — a particle creeping or nudged, or a contact opened by less than the look-up
 distance. Otherwise it broke with a particle **moved** away, the arch gone. Only the moved
 breaks are arches that failed; ``moved_d`` (the largest such distance, in d) goes with each.
+How far across the span: a clog needs the arches at one place to block the whole period h, and
+local arches need not (figure 9(a)). At each observation the arches are grouped by place (chain
+centroids within :data:`SPAN_GROUP_D` · d in z). A group's **spanwise coverage** is the fraction
+of [0, h) that the union of its members' spanwise extents [y − R, y + R] covers (all particles of
+the spanning stationary sets, not only their chains; :func:`span_cover`). The timeline keeps the
+largest coverage of any group per observation: its maximum over the trial (with its D̄ and
+place) and its mean over the observations. Coverage 1 is a wall of arches across the span, and
+0.13 is one particle's width (2R/h at h/d 15).
+
 The solver does no I/O: :meth:`ArchTimeline.summary` returns plain
 numbers for the trial record.
 """
@@ -47,6 +56,21 @@ SLIDING_U = 0.99
 MAX_EVENTS = 400
 #: a chain particle's last position still occupied within this many d: the arch broke in place
 STAY_D = 0.25
+#: arches whose chain centroids lie within this many d in z block the span at one place
+SPAN_GROUP_D = 1.0
+
+
+def span_cover(y, radius: float, h: float) -> float:
+    """Fraction of the periodic span [0, h) covered by the union of [y_i − R, y_i + R]
+    (dimensionless, 0 for no particle, 1 when the intervals close the period)."""
+    y = np.sort(np.mod(np.asarray(y, dtype=np.float64).ravel(), h))
+    if len(y) == 0:
+        return 0.0
+    w = 2.0 * radius
+    if w >= h:
+        return 1.0
+    gaps = np.diff(np.append(y, y[0] + h))        # centre-to-centre, around the period
+    return float(h - np.maximum(gaps - w, 0.0).sum()) / h
 
 
 def _gap_to_box(p, b, h):
@@ -102,15 +126,19 @@ class ArchTimeline:
         self.n_obs = 0
         self.max_spanning = 0
         self.first_D = math.nan
+        self.cover_max, self.cover_max_D, self.cover_max_z = 0.0, math.nan, math.nan
+        self.cover_sum, self.cover_obs = 0.0, 0
 
     def observe(self, D: float, arches: list[dict], positions=None) -> None:
         """One observation at D̄ ``D``: ``arches``, each ``{"z": m, "y": m, "n": chain length,
-        "u": Coulomb utilisation}`` and optionally ``"pos"`` (the chain's centres, (n, 3) m);
+        "u": Coulomb utilisation}`` and optionally ``"pos"`` (the chain's centres, (n, 3) m) and
+        ``"members_y"`` (the spanwise centres of all its set's particles, m, for the coverage);
         ``positions``: the centres of all live particles (m), to tell a break in place from one
         with a particle moved (module docstring); None leaves the break's mode unknown."""
         if self.n_obs == 0:
             self.first_D = float(D)
         self.n_obs += 1
+        self._observe_cover(D, arches)
         self.max_spanning = max(self.max_spanning, len(arches))
         free = list(range(len(arches)))
         still_open = []
@@ -134,6 +162,23 @@ class ArchTimeline:
                                "z": float(b["z"]), "y": float(b["y"]), "n": int(b["n"]),
                                "u_last": float(b["u"]), "u_max": float(b["u"]), "pos": b.get("pos")})
         self.open = still_open
+
+    def _observe_cover(self, D, arches) -> None:
+        """The largest spanwise coverage of any place this observation (module docstring)."""
+        with_y = [a for a in arches if "members_y" in a]
+        if len(with_y) < len(arches):          # an observation without the members: not counted
+            return
+        best, z_best = 0.0, math.nan
+        for a in sorted(with_y, key=lambda a: a["z"]):
+            group = [b for b in with_y if abs(b["z"] - a["z"]) <= SPAN_GROUP_D * self.d]
+            ys = np.concatenate([np.asarray(b["members_y"], dtype=np.float64).ravel() for b in group])
+            c = span_cover(ys, 0.5 * self.d, self.h)
+            if c > best:
+                best, z_best = c, float(np.mean([b["z"] for b in group]))
+        self.cover_obs += 1
+        self.cover_sum += best
+        if best > self.cover_max:
+            self.cover_max, self.cover_max_D, self.cover_max_z = best, float(D), z_best
 
     def _moved_d(self, chain, positions) -> float:
         """The largest distance (d) from a chain particle's last position to the nearest live
@@ -185,6 +230,12 @@ class ArchTimeline:
             "broke_in_place": sum(1 for m in moved if m <= STAY_D),
             "broke_moved": sum(1 for m in moved if m > STAY_D),
             "broke_mode_unknown": sum(1 for m in moved if math.isnan(m)),
+            "span_group_d": SPAN_GROUP_D,
+            "span_cover_max": self.cover_max if self.cover_obs else math.nan,
+            "span_cover_max_D": self.cover_max_D,
+            "span_cover_max_z_d": self.cover_max_z / self.d,
+            "span_cover_mean": self.cover_sum / self.cover_obs if self.cover_obs else math.nan,
+            "span_cover_observations": self.cover_obs,
             "arches": [{"D_formed": a["D_formed"], "D_broken": a["D_broken"], "n": a["n"],
                         "z_d": a["z"] / self.d, "y_d": a["y"] / self.d, "u_last": a["u_last"],
                         "u_max": a["u_max"], "moved_d": a.get("moved_d", math.nan)}
@@ -194,7 +245,9 @@ class ArchTimeline:
     # -- checkpoint ---------------------------------------------------------------------------
     def state_dict(self) -> dict:
         return {"open": [dict(a) for a in self.open], "closed": [dict(a) for a in self.closed],
-                "n_obs": self.n_obs, "max_spanning": self.max_spanning, "first_D": self.first_D}
+                "n_obs": self.n_obs, "max_spanning": self.max_spanning, "first_D": self.first_D,
+                "cover": [self.cover_max, self.cover_max_D, self.cover_max_z, self.cover_sum,
+                          float(self.cover_obs)]}
 
     def load_state_dict(self, s: dict) -> None:
         self.open = [dict(a) for a in s["open"]]
@@ -202,6 +255,10 @@ class ArchTimeline:
         self.n_obs = int(s["n_obs"])
         self.max_spanning = int(s["max_spanning"])
         self.first_D = float(s["first_D"])
+        if "cover" in s:              # a checkpoint from before the coverage starts it at zero
+            c = [float(x) for x in s["cover"]]
+            self.cover_max, self.cover_max_D, self.cover_max_z, self.cover_sum = c[:4]
+            self.cover_obs = int(c[4])
 
 
 def observe_arches(timeline: ArchTimeline, D: float, state, live, radius: float, *, v_ref: float,
@@ -222,9 +279,9 @@ def observe_arches(timeline: ArchTimeline, D: float, state, live, radius: float,
                                 x_lo=x_lo, x_hi=x_hi, h=h, boxes=boxes, y_eff=y_eff,
                                 g_eff=g_eff, mu=mu)
         found.append({"z": float(c[:, 2].mean()), "y": float(y), "n": len(a["chain"]), "u": u,
-                      "pos": c.copy()})
+                      "pos": c.copy(), "members_y": pos[a["members"], 1].copy()})
     timeline.observe(D, found, positions=state.position[live])
 
 
-__all__ = ["ArchTimeline", "coulomb_utilisation", "observe_arches", "ARCH_EVERY_D", "MATCH_D",
-           "SLIDING_U", "MAX_EVENTS", "STAY_D"]
+__all__ = ["ArchTimeline", "coulomb_utilisation", "observe_arches", "span_cover", "ARCH_EVERY_D",
+           "MATCH_D", "SLIDING_U", "MAX_EVENTS", "STAY_D", "SPAN_GROUP_D"]

@@ -77,5 +77,7 @@ class TrialResult:
                 int(self.arches.get("broke_in_place", -1)) if self.arches else -1,
             "arch_lifetime_D_median":
                 float(self.arches["lifetime_D_median"]) if self.arches else float("nan"),
+            "arch_span_cover_max":
+                float(self.arches.get("span_cover_max", float("nan"))) if self.arches else float("nan"),
         }
         return rec
