@@ -262,3 +262,21 @@ def test_wide_channel_dilute_does_not_clog_over_D50():
     assert r.status == "done", r.failure_reason
     assert not r.clogged and r.D_end >= 50.0
     assert r.n_exits > 0
+
+
+def test_inject_velocity_rest_starts_new_particles_at_rest_on_the_same_positions():
+    """inject_velocity "rest" (an injection-rule ablation): the first injection puts the same
+    particles at the same places (the same seed) but at rest; "fluid" gives them the local
+    fluid velocity (streamwise, of the order of the nominal ⟨v⟩)."""
+    out = {}
+    for mode in ("fluid", "rest"):
+        tr = Trial(Scene(**{**FLOW, "inject_velocity": mode}), 3)
+        tr._inject()
+        s, live = tr._live()
+        out[mode] = (s.position[live].copy(), s.velocity[live].copy(), tr.scene.derived["v_mean_si"])
+    (pf, vf, vm), (pr, vr, _) = out["fluid"], out["rest"]
+    assert len(pf) > 0 and np.array_equal(pf, pr)
+    assert not vr.any()
+    assert 0.1 < np.median(vf[:, 2]) / vm < 2.0
+    with pytest.raises(ParameterError, match="inject_velocity"):
+        Scene(**{**FLOW, "inject_velocity": "still"})

@@ -60,6 +60,12 @@ sections:
       node takes part there, the solid velocity is the plain mean of theirs, and each receives
       the node's whole force (so forces at contacts count once per particle). Paired with the
       width-screening w/d 1.8 point.
+  - title: "Ablation: injected particles start at rest (screening, snapped w/d 1.833), φ̄ 0.14"
+    store: records/reference-case-ablation-snapped-inject-at-rest
+    note: >
+      The injection rule's one free choice the paper leaves open besides the place and rate: new
+      particles start at rest instead of at the local fluid velocity. Paired with the
+      width-screening w/d 1.8 point.
   - title: "Ablation: ridge length 0.5 d instead of 1 d (screening, snapped w/d 1.833), φ̄ 0.14"
     store: records/reference-case-ablation-ridge-length-0.5
     note: >
@@ -96,6 +102,9 @@ comparisons:
   - label: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-snapped-tclb-mapping}
+  - label: "injected at rest vs at the local fluid velocity (screening, snapped w/d 1.833)"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
+    b: {store: records/reference-case-ablation-snapped-inject-at-rest}
   - label: "ridge length 0.5 d vs 1 d (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-ridge-length-0.5}

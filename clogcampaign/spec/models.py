@@ -99,6 +99,9 @@ class SceneSpec(_Strict):
     pressure_force: bool = Field(_Scene.pressure_force, strict=True, description=(
         "the pressure-gradient force G V_p on each particle (the project's addition: the body "
         "force stands for the pressure gradient; §2 does not say); false is an ablation"))
+    inject_velocity: Literal["fluid", "rest"] = Field(_Scene.inject_velocity, description=(
+        "a new particle's velocity: fluid (the ε-weighted local fluid velocity) or rest (an "
+        "ablation of the injection rule; the paper says only 'added constantly')"))
     mapping: Literal["linear", "tclb"] = Field(_Scene.mapping, description=(
         "particles onto nodes: linear (the linear ε, ε-weighted solid velocity, force split by "
         "ε share) or tclb (the paper's own code's rule: every particle within R + √3 of a node "

@@ -18,7 +18,7 @@ Each loop iteration (one LBM step):
 1. injection, every K steps (K = steps for the suspension to move ``inject_every_d`` = 0.05 d at
    ⟨v⟩): random non-overlapping positions in z ∈ [l/10, l/5] topping the region's φ̄ up to the
    target (:func:`solver.trial.injection.inject`, centre count); new particles start at the
-   ε-weighted local fluid velocity. While the region is saturated (random sequential addition
+   ε-weighted local fluid velocity (``inject_velocity="fluid"``; ``"rest"``: at rest, an ablation). While the region is saturated (random sequential addition
    jammed) K doubles, up to 16×, and returns to its base value at the first unsaturated call;
 2. :meth:`CoupledSystem.step`: map → scatter → LBM → gather → n_sub DEM sub-steps → removal at
    the outlet z ≥ l (exit times stamped by the DEM); the particle also gets G V_p ẑ
@@ -192,7 +192,8 @@ class Trial:
         else:
             self.k_inject = self.k_base
         if res.n_inserted:
-            v = self.system.local_fluid_velocity_si(res.positions, self.R)
+            v = (self.system.local_fluid_velocity_si(res.positions, self.R)
+                 if self.scene.inject_velocity == "fluid" else np.zeros((res.n_inserted, 3)))
             new = make_state(res.positions, self.R, self.scene.material().density, velocity=v)
             self.system.add_particles(new)
             self.n_injected += res.n_inserted

@@ -46,7 +46,7 @@ def poiseuille_profile(x, width: float, v_mean: float):
 #: before the field existed still resumes (the campaign side's counterpart for trial identities is
 #: ``clogcampaign.expand.LATE_SCENE_KEYS``).
 LATE_FIELDS: dict = {"walls": "bounce_back", "psm_weighting": "B2", "solid_operator": "nebb",
-                     "backend": "cpu"}
+                     "backend": "cpu", "inject_velocity": "fluid"}
 
 
 @dataclass(frozen=True)
@@ -107,6 +107,9 @@ class Scene:
     clog_front_tol_d: float = 1.0
     v_stop_frac: float = 0.01
     inject_every_d: float = 0.05
+    # a new particle starts at the ε-weighted local fluid velocity ("fluid") or at rest ("rest", an
+    # ablation of the injection rule: the paper says only that particles are "added constantly")
+    inject_velocity: str = "fluid"
     health_every: int = 100
     max_steps_factor: float = 20.0
     derived: dict = field(init=False, compare=False, repr=False, default=None)
@@ -133,6 +136,8 @@ class Scene:
         _backend.check_name(self.backend)
         if self.mapping not in ("linear", "exact", "tclb"):
             raise ParameterError("mapping", f"must be 'linear', 'exact' or 'tclb', got {self.mapping!r}")
+        if self.inject_velocity not in ("fluid", "rest"):
+            raise ParameterError("inject_velocity", f"must be 'fluid' or 'rest', got {self.inject_velocity!r}")
         if self.init_flow not in ("poiseuille", "rest"):
             raise ParameterError("init_flow", f"must be 'poiseuille' or 'rest', got {self.init_flow!r}")
         if int(self.health_every) < 1:
@@ -248,6 +253,7 @@ class Scene:
             solid_operator=str(getattr(s, "solid_operator", cls.solid_operator)),
             pressure_force=bool(getattr(s, "pressure_force", cls.pressure_force)),
             mapping=str(getattr(s, "mapping", cls.mapping)),
+            inject_velocity=str(getattr(s, "inject_velocity", cls.inject_velocity)),
             dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
             restitution=float(s.dem.restitution))
