@@ -134,17 +134,51 @@ def trial_outcomes(ds: xr.Dataset, select: dict) -> dict:
     return out
 
 
-def paired_rows(study: Study, ds_of) -> list[str]:
+def plot_pairs(pairs: list, path: Path, title: str) -> None:
+    """Exit counts against D̄ of each seed done on both sides: baseline solid, variant dashed,
+    one colour per seed; a clog ends its curve with a dot."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.6, 3.6))
+    for i, (seed, a, b) in enumerate(pairs):
+        col = f"C{i % 10}"
+        for (x, y, clogged), ls, who in ((a, "-", "baseline"), (b, "--", "variant")):
+            ok = np.isfinite(x) & np.isfinite(y)
+            ax.plot(x[ok], y[ok], ls, color=col, lw=1.2, label=f"{who}, seed …{str(seed)[-4:]}")
+            if clogged and ok.any():
+                ax.plot(x[ok][-1], y[ok][-1], "o", color=col, ms=5)
+    ax.set_xlabel("D̄")
+    ax.set_ylabel("cumulative exits")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _series_of(ds: xr.Dataset, select: dict, phi: float, seed: int):
+    """(D̄, exits, clogged) of the trial with ``seed`` at the point and φ̄."""
+    c = _subset(ds, select).sel(phi=phi)
+    seeds = np.asarray(c["seed"]).ravel()
+    i = int(np.flatnonzero(seeds == seed)[0])
+    x = np.asarray(c["ts_D"], dtype=float).reshape(len(seeds), -1)[i]
+    y = np.asarray(c["ts_exits"], dtype=float).reshape(len(seeds), -1)[i]
+    return x, y, bool(np.asarray(c["clogged"]).ravel()[i])
+
+
+def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
     """The comparisons trial by trial where baseline and variant ran the same seed (the ablations
     use ``seeds: point``): each pair's outcomes, and over the pairs done on both sides the exact
-    two-sided sign test of the discordant pairs (McNemar's exact test)."""
+    two-sided sign test of the discordant pairs (McNemar's exact test); with ``figdir``, a figure
+    per comparison of the pairs' exit curves."""
     from scipy.stats import binomtest
     L = ["", "The same comparisons trial by trial, where both ran the same injection seed (a paired "
          "design: the same particles enter at the same places and times until the variant's physics "
          "moves them). Discordant pairs: one side clogged, the other not; the exact test asks "
          "whether they lean one way (McNemar, two-sided).", "",
          "| comparison | φ̄ | seed | baseline | variant |", "|---|---|---|---|---|"]
-    summary = []
+    summary, figs = [], []
     for cmp in study.comparisons:
         da, db = ds_of(cmp.a.store), ds_of(cmp.b.store)
         if da is None or db is None or "seed" not in da or "seed" not in db:
@@ -152,6 +186,7 @@ def paired_rows(study: Study, ds_of) -> list[str]:
         oa, ob = trial_outcomes(da, cmp.a.select), trial_outcomes(db, cmp.b.select)
         common = sorted(set(oa) & set(ob))
         up = down = both = 0
+        pairs = []
         for key in common:
             (wa, done_a, ka), (wb, done_b, kb) = oa[key], ob[key]
             L.append(f"| {cmp.label} | {key[0]:g} | {key[1]} | {wa} | {wb} |")
@@ -159,6 +194,14 @@ def paired_rows(study: Study, ds_of) -> list[str]:
                 both += 1
                 up += int(kb and not ka)
                 down += int(ka and not kb)
+                pairs.append((key[1], _series_of(da, cmp.a.select, key[0], key[1]),
+                              _series_of(db, cmp.b.select, key[0], key[1])))
+        if pairs and figdir is not None:
+            slug = "".join(ch if ch.isalnum() else "-" for ch in cmp.label.lower()).strip("-")
+            slug = "-".join(w for w in slug.split("-") if w)[:60]
+            png = figdir / f"pair-{slug}.png"
+            plot_pairs(pairs, png, cmp.label)
+            figs.append(f"![Paired exit curves: {cmp.label}]({figdir.name}/{png.name})")
         if both:
             n = up + down
             p = binomtest(up, n, 0.5).pvalue if n else 1.0
@@ -167,7 +210,14 @@ def paired_rows(study: Study, ds_of) -> list[str]:
                            f"(exact sign test p = {p:.3g}).")
     if len(L) == 6:
         return ["", "No comparison has a seed run on both sides yet."]
-    return L + [""] + (summary or ["No pair is done on both sides yet."])
+    L += [""] + (summary or ["No pair is done on both sides yet."])
+    if figs:
+        L += ["", "*Each pair's exit count against D̄: the baseline solid, the variant dashed, one "
+              "colour per seed, a dot where a trial clogged. Where the curves part is where the "
+              "variant's physics took the suspension elsewhere.*"]
+        for f in figs:
+            L += ["", f]
+    return L
 
 
 def _fmt(x, nd=2):
@@ -367,7 +417,7 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
                 L.append(f"| {cmp.label} | {phi:g} | {a.clogged}/{a.done} | {b.clogged}/{b.done} | "
                          f"{k.diff:+.2f} | [{k.diff_ci[0]:+.2f}, {k.diff_ci[1]:+.2f}] | "
                          f"{k.p_fisher:.3g} | {k.p_barnard:.3g} |")
-        L += paired_rows(study, ds_of)
+        L += paired_rows(study, ds_of, figdir)
         L.append("")
     L += ["## Does a two-particle arch hold? (stand-alone DEM)", ""]
     if arch is None:

@@ -132,3 +132,5 @@ def test_comparison_trial_by_trial_pairs_equal_seeds_and_counts_discordant_pairs
     assert (f"- later clogging: 12 pair(s) done on both sides; the variant clogged where the "
             f"baseline did not in {up}, the reverse in {down}") in text
     assert "| w/d 1.7 vs 1.8 | 0.07 | " + str(seed) not in text      # not a pair
+    assert (tmp_path / "page" / "pair-later-clogging.png").is_file()
+    assert "](page/pair-later-clogging.png)" in text
