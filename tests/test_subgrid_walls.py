@@ -166,3 +166,64 @@ def test_subgrid_trial_runs_on_a_small_box():
     assert res.provenance["walls"] == "subgrid" and res.n_injected > 0
     assert tr.cell.upper_plane_x == pytest.approx(1.9 * 6)
     assert abs(tr.system.fluid.total_mass() / m0 - 1.0) < 1e-9
+
+
+def test_links_a_particle_covers_keep_halfway_bounce_back():
+    """InterpolatedWalls.apply with ``covered`` (the PSM weight B per node): a link whose fluid
+    node or upstream node has B > 0 keeps the bounced population and its node's rest population;
+    every other link gets exactly what apply without ``covered`` gives it."""
+    W = 10.8
+    boxes = subgrid.periodic_boxes([(-1e9, 0.0, -1e9, 1e9, -1e9, 1e9),
+                                    (W, 1e9, -1e9, 1e9, -1e9, 1e9)], 4, 4)
+    solid = subgrid.solid_mask((13, 4, 4), 1, boxes, "linear")
+    fl = Fluid(solid.shape, 1.0, collision="bgk", solid=solid, wall_scheme="linear",
+               wall_fractions=subgrid.wall_link_fractions(solid, 1, boxes))
+    iw = fl.subgrid
+    rng = np.random.default_rng(3)
+    buf0 = rng.random(fl._buf.shape)
+    covered = np.zeros(solid.size)
+    covered[iw.rest[0]] = 0.4                      # one link's node
+    covered[iw.upstream[-1]] = 1.0                 # and another's upstream node
+    hit = (covered[iw.rest] > 0) | (covered[iw.upstream] > 0)
+    assert hit.any() and (~hit).any()
+    for parity in (0, 1):
+        plain, masked = buf0.copy(), buf0.copy()
+        iw.apply(plain, parity)
+        iw.apply(masked, parity, covered)
+        s0 = iw.slots[parity][0]
+        assert np.array_equal(masked[s0[hit]], buf0[s0[hit]])
+        assert np.array_equal(masked[s0[~hit]], plain[s0[~hit]])
+        untouched = np.setdiff1d(iw.rest[hit], iw.rest[~hit])      # rest slots of covered nodes only
+        assert np.array_equal(masked[untouched], buf0[untouched])
+
+
+def test_linear_mask_cell_keeps_a_solid_top_layer_when_the_plane_is_past_a_half_node():
+    """With the linear scheme's mask (node centres inside the solid) the top recessed plane at
+    w + a = 20.9 δx (d/δx 11) still has a solid node layer above the last fluid one."""
+    cell = make_cell(w_d=1.8, a_d=0.1, resolution=11, h_d=3.0, l_d=6.0, n_ridges=1,
+                     walls="subgrid", wall_scheme="linear")
+    assert cell.upper_plane_x == pytest.approx(20.9)
+    top = cell.solid[-1]
+    assert top.all()
+    x = np.arange(cell.nx) + 0.5 - cell.origin_x
+    assert np.all(cell.solid[x > 20.9].astype(bool)) and not cell.solid[(x > 1) & (x < 19)].any()
+
+
+@pytest.mark.slow
+def test_reference_scene_subgrid_trial_stays_healthy_past_the_old_blow_up():
+    """The first coupled trial with sub-grid walls at the reference case (screening numerics,
+    pressure-gradient force off, trial 0 of campaigns/reference-case/ablation-no-pressure-force.yaml)
+    failed at D̄ 23 on the fluid Mach check with the parabolic scheme. With the trials' scheme
+    (linear Bouzidi, halfway bounce-back on covered links) it runs to D̄ 30 without a failed
+    health check (the local density bar |ρ − 1| ≤ 0.5 included)."""
+    import dataclasses
+    from pathlib import Path
+    from clogcampaign.expand import trials
+    from clogcampaign.spec import load_campaign
+    from solver.trial.run import Scene, Trial
+    spec, _ = load_campaign(Path(__file__).resolve().parents[1] / "campaigns" / "reference-case"
+                            / "ablation-no-pressure-force.yaml")
+    t0 = trials(spec)[0]
+    sc = dataclasses.replace(Scene.from_campaign(t0.point.params, spec.scene), stop_D=30.0)
+    res = Trial(sc, t0.seed).run()
+    assert res.status == "done", res.failure_reason

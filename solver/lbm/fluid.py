@@ -205,12 +205,15 @@ class Fluid:
     against the Mach limit; ``wall_fractions`` (optional) sub-grid walls: the (fluid node,
     direction, q) wall links of :func:`solver.lbm.subgrid.wall_link_fractions` for ``solid``; links
     with q ≠ ½ then take interpolated bounce-back (:mod:`solver.lbm.subgrid`) instead of halfway
-    bounce-back.
+    bounce-back, with the weights of ``wall_scheme`` ("parabolic", "linear" or "quadratic");
+    ``wall_covered_halfway`` (with ``psm``): a link whose fluid node or upstream node has B > 0
+    keeps halfway bounce-back for that step (the coupled trials' rule, docs/design.md §4.8).
     """
 
     def __init__(self, shape, tau, *, collision="trt", magic=3.0 / 16.0, body_force=0.0, solid=None,
                  dtype=np.float64, rho0=1.0, u0=None, psm=False, superposition=False, u_target=None,
-                 solid_operator="nebb", weighting="B2", wall_fractions=None, wall_scheme="parabolic"):
+                 solid_operator="nebb", weighting="B2", wall_fractions=None, wall_scheme="parabolic",
+                 wall_covered_halfway=False):
         shape = tuple(int(s) for s in shape)
         if len(shape) != 3 or min(shape) < 3:
             raise ParameterError("shape", f"lattice {shape} smaller than the stencil (≥ 3 nodes per axis)")
@@ -269,6 +272,7 @@ class Fluid:
                                      f"weights are derived for it), got {collision} tau {self.tau:g}")
             nodes, dirs, q = wall_fractions
             self.subgrid = InterpolatedWalls(self.solid, nodes, dirs, q, self._stride, wall_scheme)
+        self.wall_covered_halfway = bool(wall_covered_halfway) and self.psm
         #: False: update wall solid nodes like fluid (same fluid result; for timing the saving)
         self.skip_wall_nodes = True
         #: fluid runs of at most this many nodes between PSM runs go through the PSM update
@@ -360,7 +364,8 @@ class Fluid:
             if self.parity == 1 and links:
                 kernels.ghost_copy(self._buf, self._ghost_fluid, self._ghost_solid)
             if self.subgrid is not None:
-                self.subgrid.apply(self._buf, self.parity ^ 1)
+                self.subgrid.apply(self._buf, self.parity ^ 1,
+                                   self.B.reshape(-1) if self.wall_covered_halfway else None)
             self.parity ^= 1
             self.time += 1
 

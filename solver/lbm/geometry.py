@@ -47,6 +47,8 @@ class TestCell:
     solid: np.ndarray = field(repr=False)  # uint8 (nx, ny, nz), 1 = wall solid node
     ridge_boxes: np.ndarray = field(repr=False)  # (n, 6) float: xlo, xhi, ylo, yhi, zlo, zhi
     walls: str = "bounce_back"
+    #: "subgrid": the interpolation scheme its wall mask was grown for (:data:`solver.lbm.subgrid.SCHEMES`)
+    wall_scheme: str = "parabolic"
     #: "subgrid": the whole solid (walls and ridges, with their periodic images) as closed boxes
     solid_boxes: np.ndarray | None = field(default=None, repr=False)
 
@@ -109,11 +111,13 @@ def _check_resolution(N):
 
 def test_cell(w_d: float = 1.8, a_d: float = 0.1, n_ridges: int = 5, ridge_length_d: float = 1.0,
               profile: str = "rectangular", h_d: float = 15.0, l_d: float = 20.0,
-              resolution: int = 10, walls: str = "bounce_back") -> TestCell:
+              resolution: int = 10, walls: str = "bounce_back",
+              wall_scheme: str = "parabolic") -> TestCell:
     """Build the ridged test cell of docs/design.md §3 at d/δx = ``resolution``.
 
     ``walls``: "bounce_back" (halfway bounce-back, dimensions on whole nodes) or "subgrid"
-    (exact dimensions, interpolated bounce-back; see the module docstring).
+    (exact dimensions, interpolated bounce-back; see the module docstring) with the wall mask of
+    ``wall_scheme`` (:data:`solver.lbm.subgrid.SCHEMES`; the Fluid must take the same scheme).
 
     w_d, a_d, ridge_length_d, h_d, l_d are in particle diameters. At the defaults and N = 10 the
     lattice is 21 × 150 × 200 (one solid layer on each side, ridges one node high).
@@ -125,7 +129,7 @@ def test_cell(w_d: float = 1.8, a_d: float = 0.1, n_ridges: int = 5, ridge_lengt
     if not (a_d >= 0):
         raise ParameterError("a_d", f"ridge height must be ≥ 0, got {a_d}")
     if walls == "subgrid":
-        return _subgrid_cell(w_d, a_d, n_ridges, ridge_length_d, profile, h_d, l_d, N)
+        return _subgrid_cell(w_d, a_d, n_ridges, ridge_length_d, profile, h_d, l_d, N, wall_scheme)
     if walls != "bounce_back":
         raise ParameterError("walls", f"must be 'bounce_back' or 'subgrid', got {walls!r}")
     w_lu = int(round(w_d * N))
@@ -191,7 +195,8 @@ def test_cell(w_d: float = 1.8, a_d: float = 0.1, n_ridges: int = 5, ridge_lengt
                     ridge_boxes=np.array(boxes, dtype=np.float64).reshape(-1, 6))
 
 
-def _subgrid_cell(w_d, a_d, n_ridges, ridge_length_d, profile, h_d, l_d, N) -> TestCell:
+def _subgrid_cell(w_d, a_d, n_ridges, ridge_length_d, profile, h_d, l_d, N,
+                  wall_scheme="parabolic") -> TestCell:
     """The test cell with exact wall planes and ridge faces (``walls="subgrid"``)."""
     from solver.lbm import subgrid
     if profile != "rectangular":
@@ -224,10 +229,14 @@ def _subgrid_cell(w_d, a_d, n_ridges, ridge_length_d, profile, h_d, l_d, N) -> T
     solid_boxes = np.concatenate([planes, subgrid.periodic_boxes(ridge_boxes, ny, nz)])
     ox = 1
     nx = int(np.floor(top)) + 2          # top node centre ≥ top − ½: within the margin, solid
-    solid = subgrid.solid_mask((nx, ny, nz), ox, solid_boxes)
+    if wall_scheme in subgrid.SCHEMES and subgrid.SCHEMES[wall_scheme][1] < 0.5:
+        nx = max(nx, int(np.ceil(top + 0.5)) + ox)   # a smaller margin: a top centre inside the solid
+    if wall_scheme not in subgrid.SCHEMES:
+        raise ParameterError("walls.scheme", f"must be one of {', '.join(subgrid.SCHEMES)}, got {wall_scheme!r}")
+    solid = subgrid.solid_mask((nx, ny, nz), ox, solid_boxes, wall_scheme)
     return TestCell(resolution=N, w_lu=w, a_lu=a, ridge_len_lu=rl, n_ridges=n_ridges,
                     profile=profile, origin_x=ox, solid=solid, ridge_boxes=ridge_boxes,
-                    walls="subgrid", solid_boxes=solid_boxes)
+                    walls="subgrid", wall_scheme=wall_scheme, solid_boxes=solid_boxes)
 
 
 def flat_channel(width_lu: int, ny: int = 3, nz: int = 3) -> np.ndarray:

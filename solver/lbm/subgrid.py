@@ -267,15 +267,39 @@ class InterpolatedWalls:
         wall = solid.reshape(-1)[s] != 0
         return np.where(wall, pop * stride + node, OPP[pop] * stride + s)
 
-    def apply(self, buf, parity: int) -> None:
+    def apply(self, buf, parity: int, covered=None) -> None:
         """Replace the bounced-back populations in ``buf`` by the interpolation (lattice left at
-        ``parity`` by the last step)."""
-        _apply(buf, self.slots[parity], self.coef, self.rest, self._tmp)
+        ``parity`` by the last step). ``covered`` (flat PSM weight B per node, optional): links
+        whose fluid node or the node upstream of it (x_f − c_i) has B > 0 keep halfway
+        bounce-back this step. A particle there stands between the node and the wall, so the
+        profile the interpolation assumes along the link does not exist (docs/design.md §4.8)."""
+        if covered is None:
+            _apply(buf, self.slots[parity], self.coef, self.rest, self._tmp)
+        else:
+            _apply_uncovered(buf, self.slots[parity], self.coef, self.rest, self.upstream, covered,
+                             self._tmp)
 
 
 @njit(cache=True)
 def _apply(buf, slots, coef, rest, tmp):
     for k in range(slots.shape[1]):
+        v = 0.0
+        for t in range(slots.shape[0]):
+            v += coef[t, k] * buf[slots[t, k]]
+        tmp[k] = v
+    for k in range(slots.shape[1]):
+        buf[rest[k]] -= tmp[k] - buf[slots[0, k]]
+        buf[slots[0, k]] = tmp[k]
+
+
+@njit(cache=True)
+def _apply_uncovered(buf, slots, coef, rest, upstream, covered, tmp):
+    """:func:`_apply` on the links whose node and upstream node have ``covered`` = 0; the others
+    keep the bounced value (halfway bounce-back) and leave their rest population alone."""
+    for k in range(slots.shape[1]):
+        if covered[rest[k]] > 0.0 or covered[upstream[k]] > 0.0:
+            tmp[k] = buf[slots[0, k]]
+            continue
         v = 0.0
         for t in range(slots.shape[0]):
             v += coef[t, k] * buf[slots[t, k]]

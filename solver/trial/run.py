@@ -129,7 +129,8 @@ class Trial:
                       body_force=(0.0, 0.0, der["G_lu"]), solid=cell.solid, dtype=dtype,
                       psm=True, u_target=1.5 * der["v_mean_lu"], u0=u0,
                       solid_operator=scene.solid_operator, weighting=scene.psm_weighting,
-                      wall_fractions=cell.wall_fractions())
+                      wall_fractions=cell.wall_fractions(), wall_scheme=cell.wall_scheme,
+                      wall_covered_halfway=True)
         self.mass0 = None
         rb = cell.ridge_boxes
         boxes = np.stack([rb[:, [0, 2, 4]], rb[:, [1, 3, 5]]], axis=1) * dx if len(rb) else np.zeros((0, 2, 3))

@@ -49,6 +49,14 @@ LATE_FIELDS: dict = {"walls": "bounce_back", "psm_weighting": "B2", "solid_opera
                      "backend": "cpu", "inject_velocity": "fluid"}
 
 
+#: the interpolation of sub-grid walls in a coupled trial: linear Bouzidi, whose wall mask is the
+#: node centres inside the solid, with halfway bounce-back on the links a particle covers
+#: (``Fluid(wall_covered_halfway=True)``). The parabolic weights, exact for plane Poiseuille,
+#: need a 0.79 δx mask that particles touching the exact DEM walls overlap; trials with them
+#: blew up (docs/design.md §4.8)
+SUBGRID_TRIAL_SCHEME = "linear"
+
+
 @dataclass(frozen=True)
 class Scene:
     """One grid point + scene block + solver options. Defaults: the paper's reference scene
@@ -289,10 +297,11 @@ class Scene:
                         density=self.density_ratio * self.rho_f)
 
     def cell(self) -> _geometry.TestCell:
+        """The test cell; sub-grid walls with :data:`SUBGRID_TRIAL_SCHEME`'s wall mask."""
         return _geometry.test_cell(w_d=self.w_d, a_d=self.ridge_height_d, n_ridges=self.ridge_count,
                                    ridge_length_d=self.ridge_length_d, profile=self.ridge_profile,
                                    h_d=self.h_d, l_d=self.l_d, resolution=int(self.resolution),
-                                   walls=self.walls)
+                                   walls=self.walls, wall_scheme=SUBGRID_TRIAL_SCHEME)
 
     def units(self) -> LatticeUnits:
         return LatticeUnits(self.derived["dx_si"], self.derived["dt_si"], self.rho_f)
