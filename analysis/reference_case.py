@@ -173,7 +173,8 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
     two-sided sign test of the discordant pairs (McNemar's exact test); with ``figdir``, a figure
     per comparison of the pairs' exit curves."""
     from scipy.stats import binomtest
-    L = ["", "The same comparisons trial by trial, where both ran the same injection seed (a paired "
+    L = ["", "The same comparisons trial by trial, where both ran the same injection seed and at least "
+         "one side has run it (a paired "
          "design: the same particles enter at the same places and times until the variant's physics "
          "moves them). Discordant pairs: one side clogged, the other not; the exact test asks "
          "whether they lean one way (McNemar, two-sided).", "",
@@ -189,6 +190,8 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
         pairs = []
         for key in common:
             (wa, done_a, ka), (wb, done_b, kb) = oa[key], ob[key]
+            if wa == wb == "pending":
+                continue
             L.append(f"| {cmp.label} | {key[0]:g} | {key[1]} | {wa} | {wb} |")
             if done_a and done_b:
                 both += 1
