@@ -180,6 +180,7 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
          "whether they lean one way (McNemar, two-sided).", "",
          "| comparison | φ̄ | seed | baseline | variant |", "|---|---|---|---|---|"]
     summary, figs = [], []
+    header = len(L)
     for cmp in study.comparisons:
         da, db = ds_of(cmp.a.store), ds_of(cmp.b.store)
         if da is None or db is None or "seed" not in da or "seed" not in db:
@@ -211,7 +212,7 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
             summary.append(f"- {cmp.label}: {both} pair(s) done on both sides; the variant clogged "
                            f"where the baseline did not in {up}, the reverse in {down} "
                            f"(exact sign test p = {p:.3g}).")
-    if len(L) == 6:
+    if len(L) == header:
         return ["", "No comparison has a seed run on both sides yet."]
     L += [""] + (summary or ["No pair is done on both sides yet."])
     if figs:

@@ -134,3 +134,9 @@ def test_comparison_trial_by_trial_pairs_equal_seeds_and_counts_discordant_pairs
     assert "| w/d 1.7 vs 1.8 | 0.07 | " + str(seed) not in text      # not a pair
     assert (tmp_path / "page" / "pair-later-clogging.png").is_file()
     assert "](page/pair-later-clogging.png)" in text
+
+
+def test_paired_table_without_any_pair_says_so():
+    """A study whose comparisons share no seed gets one line instead of an empty table."""
+    study = rc.Study(title="t", sections=[], comparisons=[])
+    assert rc.paired_rows(study, lambda s: None) == ["", "No comparison has a seed run on both sides yet."]
