@@ -292,6 +292,15 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
             life = np.asarray(s["arch_lifetime_D_median"], dtype=float).ravel()[ok]
             cover = (np.asarray(s["arch_span_cover_max"], dtype=float).ravel()[ok]
                      if "arch_span_cover_max" in s else np.full(int(ok.sum()), np.nan))
+            if "arches_standing_formed" in s:
+                sf = np.asarray(s["arches_standing_formed"]).ravel()[ok]
+                sx = np.asarray(s["arches_standing_failed"]).ravel()[ok]
+                sl = np.asarray(s["arch_standing_lifetime_D_median"], dtype=float).ravel()[ok]
+            else:
+                sf = sx = np.full(int(ok.sum()), -1)
+                sl = np.full(int(ok.sum()), np.nan)
+            standing = ", ".join(f"{int(a)}/{int(b)} ({_fmt(float(c))})" if a >= 0 else "not recorded"
+                                 for a, b, c in zip(sf, sx, sl))
             tot_ip += int(ip[ip >= 0].sum())
             tot_b += int(b[ip >= 0].sum())
             rows.append(f"| {', '.join(f'{k} {v:g}' for k, v in p.items())} | {phi:g} | {int(ok.sum())} | "
@@ -299,7 +308,8 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
                         f"{', '.join(str(int(x)) for x in c)} | "
                         f"{', '.join(str(int(x)) if x >= 0 else 'not recorded' for x in ip)} | "
                         f"{', '.join(_fmt(float(x)) for x in life)} | "
-                        f"{', '.join(_fmt(float(x)) if np.isfinite(x) else 'not recorded' for x in cover)} |")
+                        f"{', '.join(_fmt(float(x)) if np.isfinite(x) else 'not recorded' for x in cover)} | "
+                        f"{standing} |")
     if not rows:
         return []
     return ["", "Arches during the trials (the arch timeline, every 0.25 d/⟨v⟩ and at the end: spanning sets of stationary "
@@ -309,9 +319,10 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
             "stationary wall-to-wall chain without a particle leaving, so it did not fail; *span "
             "covered*: the largest fraction of the spanwise period that the arches at one place "
             "(within 1 d in z) covered at one observation, 1 for a wall of arches across the span, "
-            "0.13 for one particle). Per trial:", "",
-            "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | broken in place | median lifetime (D̄) | span covered (max) |",
-            "|---|---|---|---|---|---|---|---|---|"] + rows + ([
+            "0.13 for one particle; *standing*: arches that stand through in-place breaks until a "
+            "particle moves away, formed / failed (median lifetime of the failed, D̄)). Per trial:", "",
+            "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | broken in place | median lifetime (D̄) | span covered (max) | standing: formed / failed (median life) |",
+            "|---|---|---|---|---|---|---|---|---|---|"] + rows + ([
             "", f"Over the trials that record the break's mode: {tot_ip} of {tot_b} breaks were in place"
             + ("; those arches did not fail: their particles stayed put while the census lost them "
                "(a particle's speed above the stationary 1 % of ⟨v⟩ at the observation, or a contact "

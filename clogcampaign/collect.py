@@ -36,6 +36,14 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
                                              "occupied (within 0.25 d) at the break: not failed; "
                                              "-1 not recorded"),
     "arch_lifetime_D_median": ("f8", math.nan, "1", "median lifetime of the broken arches (D)"),
+    "arches_standing_formed": ("i4", -1, "1", "standing arches formed (an arch stands through "
+                                              "in-place breaks until a particle moves away); -1 "
+                                              "not recorded"),
+    "arches_standing_failed": ("i4", -1, "1", "of those, the ones that failed (a chain particle "
+                                              "moved away) before the end; -1 not recorded"),
+    "arch_standing_lifetime_D_median": ("f8", math.nan, "1", "median lifetime (D) of the standing "
+                                                             "arches that failed; NaN none or not "
+                                                             "recorded"),
     "arch_span_cover_max": ("f8", math.nan, "1", "largest fraction of the span that the arches at "
                                                  "one place covered at one observation; NaN not "
                                                  "recorded"),

@@ -142,3 +142,30 @@ def span_cover_ref(y, R):
     d = np.abs(g[:, None] - np.asarray(y)[None, :])
     d = np.minimum(d, H - d)
     return float((d.min(axis=1) <= R).mean())
+
+
+def test_a_standing_arch_outlives_in_place_breaks_and_fails_when_a_particle_moves():
+    """Standing arches: an arch that the census loses while its chain positions stay occupied
+    still stands, and the arch seen there again is the same one; it fails when an observation
+    finds one of its positions empty, with its lifetime from formation. The census counts are
+    unchanged by it."""
+    tl = ArchTimeline(d=1.0, h=H)
+    chain = np.array([[0.5, 3.0, 5.0], [1.5, 3.0, 5.0]])
+    other = np.array([[0.5, 1.0, 9.0]])
+    arch = dict(_arch(5.0), pos=chain)
+    tl.observe(0.0, [arch], positions=np.vstack([chain, other]))
+    tl.observe(0.25, [], positions=np.vstack([chain, other]))          # lost in place: stands
+    tl.observe(0.5, [arch], positions=np.vstack([chain, other]))       # seen again: the same
+    tl.observe(0.75, [], positions=np.vstack([chain + [0, 0, 0.1], other]))  # crept 0.1 d: stands
+    s = tl.summary()
+    assert (s["formed"], s["broken"], s["broke_in_place"]) == (2, 2, 2)
+    assert (s["standing_formed"], s["standing_failed"], s["standing_at_end"]) == (1, 0, 1)
+    assert s["standing_age_D_max_at_end"] == 0.75
+    tl.observe(1.0, [], positions=np.vstack([chain[:1], other]))       # one particle gone
+    s = tl.summary()
+    assert (s["standing_formed"], s["standing_failed"], s["standing_at_end"]) == (1, 1, 0)
+    assert s["standing_lifetime_D_median"] == 1.0
+    import json
+    t = ArchTimeline(d=1.0, h=H)
+    t.load_state_dict(tl.state_dict())
+    assert json.dumps(t.summary(), sort_keys=True) == json.dumps(s, sort_keys=True)

@@ -26,6 +26,14 @@ but they no longer form a stationary (|v| below the stationary fraction of ⟨v�
 contact chain — a particle creeping or nudged, or a contact opened by less than the look-up
 distance. Otherwise it broke with a particle **moved** away, the arch gone. Only the moved
 breaks are arches that failed; ``moved_d`` (the largest such distance, in d) goes with each.
+Standing arches (hysteresis): the census's arches flicker, since almost every break is in place.
+So a **standing arch** outlives them: it forms with an arch at a place where none stands, and it
+stands, seen or not, until an observation with positions finds one of its chain particles'
+last-seen positions empty (the break *moved*). An arch seen again within :data:`MATCH_D` of a
+standing one is that one. Its lifetime, formation to failure, is how long an arch at a place
+really held; the counts ``standing_*`` of :meth:`ArchTimeline.summary` add to the census counts
+above, they do not replace them.
+
 How far across the span: a clog needs the arches at one place to block the whole period h, and
 local arches need not (figure 9(a)). At each observation the arches are grouped by place (chain
 centroids within :data:`SPAN_GROUP_D` · d in z). A group's **spanwise coverage** is the fraction
@@ -128,6 +136,10 @@ class ArchTimeline:
         self.first_D = math.nan
         self.cover_max, self.cover_max_D, self.cover_max_z = 0.0, math.nan, math.nan
         self.cover_sum, self.cover_obs = 0.0, 0
+        self.standing: list[dict] = []      # {z, y, D_formed, pos} of the arches that stand
+        self.failed: list[float] = []       # lifetimes (D̄) of the standing arches that failed
+        self.n_standing = 0
+        self.n_obs_D = math.nan             # D̄ of the last observation
 
     def observe(self, D: float, arches: list[dict], positions=None) -> None:
         """One observation at D̄ ``D``: ``arches``, each ``{"z": m, "y": m, "n": chain length,
@@ -138,7 +150,9 @@ class ArchTimeline:
         if self.n_obs == 0:
             self.first_D = float(D)
         self.n_obs += 1
+        self.n_obs_D = float(D)
         self._observe_cover(D, arches)
+        self._observe_standing(D, arches, positions)
         self.max_spanning = max(self.max_spanning, len(arches))
         free = list(range(len(arches)))
         still_open = []
@@ -162,6 +176,30 @@ class ArchTimeline:
                                "z": float(b["z"]), "y": float(b["y"]), "n": int(b["n"]),
                                "u_last": float(b["u"]), "u_max": float(b["u"]), "pos": b.get("pos")})
         self.open = still_open
+
+    def _observe_standing(self, D, arches, positions) -> None:
+        """Standing arches (module docstring): match, form, and fail the unseen ones that moved."""
+        free = list(range(len(arches)))
+        keep = []
+        for a in self.standing:
+            j = self._nearest(a, arches, free)
+            if j is not None:
+                free.remove(j)
+                b = arches[j]
+                a.update(z=float(b["z"]), y=float(b["y"]), pos=b.get("pos", a["pos"]))
+                keep.append(a)
+                continue
+            moved = self._moved_d(a["pos"], positions)
+            if moved > STAY_D:                 # a particle left: the arch failed
+                self.failed.append(float(D) - a["D_formed"])
+            else:                              # unseen but in place, or not known: it stands
+                keep.append(a)
+        for j in free:
+            b = arches[j]
+            keep.append({"z": float(b["z"]), "y": float(b["y"]), "D_formed": float(D),
+                         "pos": b.get("pos")})
+            self.n_standing += 1
+        self.standing = keep
 
     def _observe_cover(self, D, arches) -> None:
         """The largest spanwise coverage of any place this observation (module docstring)."""
@@ -236,6 +274,12 @@ class ArchTimeline:
             "span_cover_max_z_d": self.cover_max_z / self.d,
             "span_cover_mean": self.cover_sum / self.cover_obs if self.cover_obs else math.nan,
             "span_cover_observations": self.cover_obs,
+            "standing_formed": self.n_standing, "standing_failed": len(self.failed),
+            "standing_at_end": len(self.standing),
+            "standing_lifetime_D_median": float(np.median(self.failed)) if self.failed else math.nan,
+            "standing_lifetime_D_max": float(max(self.failed)) if self.failed else math.nan,
+            "standing_age_D_max_at_end": (float(max(self.n_obs_D - a["D_formed"] for a in self.standing))
+                                          if self.standing else math.nan),
             "arches": [{"D_formed": a["D_formed"], "D_broken": a["D_broken"], "n": a["n"],
                         "z_d": a["z"] / self.d, "y_d": a["y"] / self.d, "u_last": a["u_last"],
                         "u_max": a["u_max"], "moved_d": a.get("moved_d", math.nan)}
@@ -247,7 +291,10 @@ class ArchTimeline:
         return {"open": [dict(a) for a in self.open], "closed": [dict(a) for a in self.closed],
                 "n_obs": self.n_obs, "max_spanning": self.max_spanning, "first_D": self.first_D,
                 "cover": [self.cover_max, self.cover_max_D, self.cover_max_z, self.cover_sum,
-                          float(self.cover_obs)]}
+                          float(self.cover_obs)],
+                "standing": [dict(a) for a in self.standing],
+                "standing_failed": np.array(self.failed, dtype=np.float64),
+                "standing_counts": [float(self.n_standing), self.n_obs_D]}
 
     def load_state_dict(self, s: dict) -> None:
         self.open = [dict(a) for a in s["open"]]
@@ -255,6 +302,11 @@ class ArchTimeline:
         self.n_obs = int(s["n_obs"])
         self.max_spanning = int(s["max_spanning"])
         self.first_D = float(s["first_D"])
+        if "standing" in s:           # a checkpoint from before the standing arches starts none
+            self.standing = [dict(a) for a in s["standing"]]
+            self.failed = [float(x) for x in s["standing_failed"]]
+            self.n_standing = int(s["standing_counts"][0])
+            self.n_obs_D = float(s["standing_counts"][1])
         if "cover" in s:              # a checkpoint from before the coverage starts it at zero
             c = [float(x) for x in s["cover"]]
             self.cover_max, self.cover_max_D, self.cover_max_z, self.cover_sum = c[:4]

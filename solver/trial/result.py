@@ -79,5 +79,12 @@ class TrialResult:
                 float(self.arches["lifetime_D_median"]) if self.arches else float("nan"),
             "arch_span_cover_max":
                 float(self.arches.get("span_cover_max", float("nan"))) if self.arches else float("nan"),
+            "arches_standing_formed":
+                int(self.arches.get("standing_formed", -1)) if self.arches else -1,
+            "arches_standing_failed":
+                int(self.arches.get("standing_failed", -1)) if self.arches else -1,
+            "arch_standing_lifetime_D_median":
+                float(self.arches.get("standing_lifetime_D_median", float("nan"))) if self.arches
+                else float("nan"),
         }
         return rec
