@@ -197,6 +197,7 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
     store.clear_stale()
     finished = store.finished([t.trial_id for t in all_trials],
                               on_corrupt=lambda tid, p: summary.corrupt.append(str(p)))
+    all_finished = finished
     if retry_failed:
         finished = {k: v for k, v in finished.items() if v.get("status") != "failed"}
     # breadth-first: trial 0 of every point, then trial 1, ... so a partial store covers the
@@ -208,6 +209,10 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
         pending = pending[:max_trials]
     if not pending:
         return summary
+    if retry_failed:          # the failed records of the trials about to run go aside, kept
+        for t in pending:
+            if t.trial_id in all_finished and all_finished[t.trial_id].get("status") == "failed":
+                store.retire_failed(t.trial_id)
     return _drive(spec, text, store, summary, pending, workers=workers, executor=executor,
                   scheduler=scheduler, slurm=slurm, progress=progress)
 

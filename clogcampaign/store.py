@@ -150,6 +150,14 @@ class Store:
     def record_path(self, trial_id: str) -> Path:
         return self.trials_dir / f"{trial_id}.json"
 
+    def retire_failed(self, trial_id: str) -> Path:
+        """Move a failed trial's record aside (``trials/<id>.failed-<k>``, k = 1, 2, …: every
+        failed attempt kept) so the trial runs again (``clog run --retry-failed``)."""
+        k = 1 + sum(1 for _ in self.trials_dir.glob(f"{trial_id}.failed-*"))
+        dest = self.trials_dir / f"{trial_id}.failed-{k}"
+        os.replace(self.record_path(trial_id), dest)
+        return dest
+
     def write_record(self, trial_id: str, record: dict) -> None:
         payload = json.dumps(record, sort_keys=True, allow_nan=True)
         body = {"version": RECORD_VERSION, "trial_id": trial_id, "payload": payload,

@@ -224,3 +224,26 @@ def test_worker_threads_respect_numba_env(tmp_path, env, asked, expected):
                          env=environ, timeout=120)
     assert out.returncode == 0, out.stderr.strip().splitlines()[-1:]
     assert out.stdout.split() == ["64.0", str(expected)]
+
+
+def test_retry_failed_reruns_a_failed_trial_and_keeps_its_failed_record(tmp_path):
+    """``clog run --retry-failed``: a trial recorded as failed runs again (the record now its
+    new outcome) and the failed record is kept beside it as ``<id>.failed-1``; the others are
+    not rerun. (The runner's claim check read the failed record as taken before.)"""
+    text = ("name: rf\nseed: 4\ntrials: 2\nmodel: synthetic-logistic\n"
+            "synthetic: {phi50: 0.12, width: 0.03}\ngrid: {phi: [0.1, 0.2]}\n")
+    camp = write_campaign(tmp_path, name="rf", text=text)
+    run_clog("run", str(camp), "--no-progress", cwd=tmp_path, check=True)
+    store = Store(tmp_path / "runs" / "rf")
+    t = expand_trials(load_campaign(camp)[0])[1]
+    rec = store.read_record(t.trial_id)
+    store.write_record(t.trial_id, dict(rec, status="failed", failure_reason="test"))
+    others = {p.name: p.stat().st_mtime_ns for p in store.trials_dir.glob("*.json")
+              if p.stem != t.trial_id}
+    r = run_clog("run", str(camp), "--retry-failed", "--no-progress", cwd=tmp_path, check=True)
+    assert store.read_record(t.trial_id)["status"] == "done"
+    kept = json.loads((store.trials_dir / f"{t.trial_id}.failed-1").read_text())
+    assert json.loads(kept["payload"])["failure_reason"] == "test"
+    assert {p.name: p.stat().st_mtime_ns for p in store.trials_dir.glob("*.json")
+            if p.stem != t.trial_id} == others
+    assert "ran 1" in r.stdout + r.stderr
