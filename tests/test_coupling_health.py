@@ -34,16 +34,17 @@ def test_mach_both_layouts_and_nan():
 
 
 def test_density_check_reads_fluid_nodes_only_and_names_the_node():
-    """|ρ − 1| ≤ 0.5 passes (a 0.1 pressure excursion is physics); 0.45 at a fluid node fails with
-    that node named; the same value at a wall solid node (which reports ρ = 1 or anything) and a
-    NaN at a fluid node: ignored and failed."""
+    """|ρ − 1| ≤ 0.8 passes (a 0.1 excursion next to a contact, a 0.51 transient); 0.15 at a
+    fluid node fails with that node named; the same value at a wall solid node (which reports
+    ρ = 1 or anything) is ignored, and a NaN at a fluid node fails."""
     rho = np.ones((3, 4, 5))
     solid = np.zeros(rho.shape, np.uint8)
     rho[1, 2, 3] = 1.1
+    rho[2, 3, 4] = 0.49
     assert density_problem(rho, solid) is None
-    rho[0, 1, 2] = 0.45
+    rho[0, 1, 2] = 0.15
     msg = density_problem(rho, solid)
-    assert "0.45" in msg and "(0, 1, 2)" in msg and "1 ± 0.5" in msg
+    assert "0.15" in msg and "(0, 1, 2)" in msg and "1 ± 0.8" in msg
     solid[0, 1, 2] = 1
     assert density_problem(rho, solid) is None
     rho[2, 0, 0] = np.nan

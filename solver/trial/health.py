@@ -3,7 +3,7 @@ no longer physics ends as ``failed`` with a diagnosis, never as a Bernoulli outc
 
 Checks and thresholds: non-finite values (NaN/Inf) in any state array; lattice Mach
 number Ma = |u|·√3 (c_s = 1/√3 in lattice units) above 0.3; a fluid node's density outside
-1 ± 0.5 (lattice units, :data:`DENSITY_DEV_MAX`); particle overlap above 5 % of d,
+1 ± 0.8 (lattice units, :data:`DENSITY_DEV_MAX`); particle overlap above 5 % of d,
 particle–particle (minimum image in y) and particle–wall (the recessed planes and the ridge boxes).
 Each function returns a one-line diagnosis string, or ``None`` when healthy. Lengths in any
 consistent unit (the DEM's SI or lattice units); velocities for the Mach check in lattice units.
@@ -16,12 +16,15 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 MACH_MAX = 0.3
-#: |ρ − 1| above which a fluid node is an instability, not a pressure: the weakly compressible LBM
-#: stands for incompressible flow only while Δρ/ρ ≪ 1 (pressure p = ρ c_s²). The whole pressure
-#: drop of a clogged paper cell is 3 G l ≈ 0.05 in ρ; halfway bounce-back trials were measured to
-#: peak at |ρ − 1| ≈ 0.1 next to particles at contact, a sub-grid-wall trial that went on to
-#: blow up passed 0.5 within 1 300 steps (docs/reference-case.md)
-DENSITY_DEV_MAX = 0.5
+#: |ρ − 1| above which a fluid node is an instability running away, not a pressure: the weakly
+#: compressible LBM stands for incompressible flow only while Δρ/ρ ≪ 1 (p = ρ c_s²), and the
+#: whole pressure drop of a clogged paper cell is 3 G l ≈ 0.05 in ρ. Measured (docs/design.md
+#: §4.8): halfway bounce-back trials peak at |ρ − 1| ≈ 0.1 next to particles at contact; a trial
+#: with the calibrated radius at d/δx 6 had one transient node at ρ 0.49 and ranged 0.68–1.3
+#: before and after it; the sub-grid-wall trial that blew up ran away through ρ 0.54 (step
+#: 1 200), 0.31 (9 500) and 0.13 (10 500) before its Mach check stopped it at D̄ 19–23. So the bar
+#: sits between the transient and the runaway
+DENSITY_DEV_MAX = 0.8
 OVERLAP_MAX_D = 0.05
 
 

@@ -29,7 +29,7 @@ Each loop iteration (one LBM step):
    over W = ``clog_window_d`` d/⟨v⟩ while the channel is occupied);
 4. cheap health checks each step (finite particle state and hydrodynamic force, particle
    lattice Mach ≤ 0.3, no particle upstream of z = −d); full checks every ``health_every``
-   steps and at each sample: fluid NaN/Inf, lattice Mach > 0.3 and a node's |ρ − 1| > 0.5
+   steps and at each sample: fluid NaN/Inf, lattice Mach > 0.3 and a node's |ρ − 1| > 0.8
    (``Fluid.fields``), overlap
    > 5 % d (pairs, walls, ridges), fluid mass drift > 1e-6 relative (1e-3 for f32); a failed check ends the
    trial as ``failed`` with the diagnosis (never an outcome);
