@@ -44,6 +44,7 @@ from .figure3 import (  # noqa: F401
     figure3a_rebound,
     figure3a_run,
     figure3b_fine,
+    figure3b_fine_tclb,
     figure3b_lubrication,
     figure3b_quick,
     single_sphere_drag,

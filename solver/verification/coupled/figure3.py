@@ -335,7 +335,7 @@ def figure3b_lubrication(resolution=10, box_d=(10, 5, 5), re_p=0.2, zeta0_d=2.0,
     a = 0.5
     kb = _sp.periodic_drag_factor(a, box)
     a_h = _sp.hydrodynamic_radius(F_st / f0, a, box)
-    tag = "_calibrated" if radius_offset_lu else ""
+    tag = ("_calibrated" if radius_offset_lu else "") + ("_tclb" if method == "tclb" else "")
     kb_h = _sp.periodic_drag_factor(a_h, box)
     gap_shift = 2.0 * (a - a_h)
     out, exact_out = [], []
@@ -413,3 +413,13 @@ def figure3b_quick() -> list[Record]:
 def figure3b_fine() -> list[Record]:
     """Figure 3(b) at d/δx = 10, 10d × 5d × 5d, ζ/d from 0.01 to 1."""
     return figure3b_lubrication()
+
+
+@register(GROUP, quick=False)
+def figure3b_fine_tclb() -> list[Record]:
+    """Figure 3(b) at d/δx = 10 with the paper's own code's PSM sharing rule (``method="tclb"``,
+    docs/design.md §8.12), report-only where the nominal case is. Measured 2026-12-24: F/F_St
+    4.54 at ζ/d 0.01 (this solver's rule: 4.31). The best-fit η_e/d against Stokes + (2.11),
+    reading 1, is 0.0337, the paper's 0.034, with ours 0.037. Both fits leave a worst error of
+    14 %, so the fit tells the two rules apart only weakly."""
+    return figure3b_lubrication(method="tclb")
