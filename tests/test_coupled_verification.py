@@ -161,14 +161,14 @@ def test_figure3b_fine_tclb_reports_the_paper_codes_rule():
     """The paper's code's sharing rule in figure 3(b): records of their own names, all
     report-only against Stokes + (2.11); at ζ/d ≥ 0.5 within 10 % of exact theory like the
     nominal rule; the best-fit η_e/d in reading 1 (measured 0.0337; ours 0.037) within
-    0.030-0.037."""
+    0.032-0.0355 (a regression band around the measured value, clear of ours)."""
     recs = C.figure3b_fine_tclb()
     by = {r.name: r for r in recs}
     assert all("_tclb_" in r.name for r in recs)
     for zd in (0.5, 1.0):
         assert by[f"coupled_figure3b_N10_tclb_exact_zeta{zd:g}d"].passed
     fit = recs[-1].details["eta_e_best_fit"]["box_F_St"]["eta_e_over_d"]
-    assert 0.030 < fit < 0.037, fit
+    assert 0.032 < fit < 0.0355, fit
 
 
 @pytest.mark.slow
