@@ -29,7 +29,10 @@ sections:
       trial and that of the next section failed numerically (the fluid Mach check, D̄ 52 and 23):
       a local density excursion at the first fluid layer under a particle close to the wall
       grows from the first hundred steps; the bare cell is stable (|ρ − 1| ≤ 0.0022 over 5 000
-      steps). The modelling ablations therefore run on the snapped geometry further down.
+      steps). The modelling ablations therefore run on the snapped geometry further down. Coupled
+      trials have since taken the linear sub-grid scheme with halfway bounce-back on links a
+      particle covers, which held past D̄ 30 on the seed that failed at D̄ 23 (docs/design.md
+      §4.8); these two trials are to be rerun with it (`clog run --retry-failed`).
   - title: "Ablation: pressure-gradient force G V_p on particles off (screening, sub-grid walls), φ̄ 0.14"
     store: records/reference-case-ablation-no-pressure-force
     note: >
