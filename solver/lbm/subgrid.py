@@ -273,31 +273,19 @@ class InterpolatedWalls:
         whose fluid node or the node upstream of it (x_f − c_i) has B > 0 keep halfway
         bounce-back this step. A particle there stands between the node and the wall, so the
         profile the interpolation assumes along the link does not exist (docs/design.md §4.8)."""
-        if covered is None:
-            _apply(buf, self.slots[parity], self.coef, self.rest, self._tmp)
-        else:
-            _apply_uncovered(buf, self.slots[parity], self.coef, self.rest, self.upstream, covered,
-                             self._tmp)
+        use = covered is not None
+        _apply(buf, self.slots[parity], self.coef, self.rest, self.upstream,
+               covered if use else self._tmp, use, self._tmp)
 
 
 @njit(cache=True)
-def _apply(buf, slots, coef, rest, tmp):
+def _apply(buf, slots, coef, rest, upstream, covered, use_covered, tmp):
+    """Each link's returned population is the weighted sum of its terms, and the rest population
+    of its node takes the difference (:class:`InterpolatedWalls`). With ``use_covered``, links
+    whose node or upstream node has ``covered`` > 0 keep the bounced value (halfway bounce-back)
+    and leave their rest population alone."""
     for k in range(slots.shape[1]):
-        v = 0.0
-        for t in range(slots.shape[0]):
-            v += coef[t, k] * buf[slots[t, k]]
-        tmp[k] = v
-    for k in range(slots.shape[1]):
-        buf[rest[k]] -= tmp[k] - buf[slots[0, k]]
-        buf[slots[0, k]] = tmp[k]
-
-
-@njit(cache=True)
-def _apply_uncovered(buf, slots, coef, rest, upstream, covered, tmp):
-    """:func:`_apply` on the links whose node and upstream node have ``covered`` = 0; the others
-    keep the bounced value (halfway bounce-back) and leave their rest population alone."""
-    for k in range(slots.shape[1]):
-        if covered[rest[k]] > 0.0 or covered[upstream[k]] > 0.0:
+        if use_covered and (covered[rest[k]] > 0.0 or covered[upstream[k]] > 0.0):
             tmp[k] = buf[slots[0, k]]
             continue
         v = 0.0
