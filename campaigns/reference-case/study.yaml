@@ -8,6 +8,14 @@ intro: >
 sections:
   - title: Paper tier (d/δx 10, realised w/d 1.8 exactly), φ̄ 0.07 and 0.14
     store: records/reference-case-paper
+  - title: "Paper tier with the paper's own code's PSM sharing rule (mapping tclb), φ̄ 0.07"
+    store: records/reference-case-paper-tclb-mapping
+    note: >
+      The test of the lead from the screening ablation below: the rule of the paper's LBM code
+      (every particle within R + √3 δx of a node takes part there, the plain mean of their
+      velocities, each gets the node's whole force) at the paper's resolution and exact
+      geometry. It is not paired with the section above: that campaign gives each trial its own
+      seed.
   - title: Paper tier, φ̄ 0.14 first (the same trials as the paper-tier campaign's φ̄ 0.14 point)
     store: records/reference-case-paper-dense
   - title: Standard tier (d/δx 8, realised w/d 1.75), coarse P(φ̄)
@@ -81,6 +89,9 @@ sections:
       Ridges 2 d long: each constriction of aperture w − a is twice as long, so a particle pair
       spends twice the distance at the narrowest gap.
 comparisons:
+  - label: "paper tier: the paper's code's sharing rule vs this solver's, w/d 1.8"
+    a: {store: records/reference-case-paper}
+    b: {store: records/reference-case-paper-tclb-mapping}
   - label: "paper tier (W_r 1.9 d) vs screening (W_r 2 d), w/d 1.8"
     a: {store: records/reference-case-paper-dense}
     b: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
