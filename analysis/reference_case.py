@@ -150,7 +150,8 @@ def plot_pairs(pairs: list, path: Path, title: str) -> None:
                 ax.plot(x[ok][-1], y[ok][-1], "o", color=col, ms=5)
     ax.set_xlabel("D̄")
     ax.set_ylabel("cumulative exits")
-    ax.set_title(title, fontsize=9)
+    import textwrap
+    ax.set_title("\n".join(textwrap.wrap(title, 72)), fontsize=9)
     ax.legend(fontsize=7, frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
