@@ -113,8 +113,9 @@ def final_exits(ds: xr.Dataset) -> np.ndarray:
 
 
 def trial_outcomes(ds: xr.Dataset, select: dict) -> dict:
-    """{(φ̄, seed): outcome in words} of every trial of the selected point: "clog D̄ 87", "no clog
-    (1 150 exits)", "failed", "pending"."""
+    """{(φ̄, seed): (outcome in words, done, clogged, D̄)} of every trial of the selected point:
+    words "clog D̄ 87", "no clog (1 150 exits)", "failed", "pending"; D̄ is D̄ at the clog for a
+    clogged trial and the D̄ it ended at otherwise (a censored time to clog)."""
     sub = _subset(ds, select)
     out = {}
     for phi in np.asarray(sub["phi"]).ravel():
@@ -123,6 +124,7 @@ def trial_outcomes(ds: xr.Dataset, select: dict) -> dict:
         seeds = np.asarray(c["seed"]).ravel()
         clogged = np.asarray(c["clogged"]).ravel()
         dclog = np.asarray(c["D_clog"], dtype=float).ravel()
+        dend = np.asarray(c["D_end"], dtype=float).ravel()
         ex = np.asarray(c["ts_exits"], dtype=float).reshape(len(st), -1)
         for i, sd in enumerate(seeds):
             if st[i] == "done":
@@ -130,8 +132,23 @@ def trial_outcomes(ds: xr.Dataset, select: dict) -> dict:
                 w = f"clog D̄ {dclog[i]:.0f}" if bool(clogged[i]) else f"no clog ({last:.0f} exits)"
             else:
                 w = st[i]
-            out[(float(phi), int(sd))] = (w, st[i] == "done", bool(clogged[i]))
+            out[(float(phi), int(sd))] = (w, st[i] == "done", bool(clogged[i]),
+                                          float(dclog[i] if clogged[i] else dend[i]))
     return out
+
+
+def first_to_clog(a: tuple[bool, float], b: tuple[bool, float]) -> str | None:
+    """Which of two paired trials clogged first, from (clogged, D̄) with D̄ at the clog or, not
+    clogged, the D̄ reached (censored): "a", "b", or None when it cannot be told (neither clogged,
+    a tie, or one clogged after the D̄ the other was stopped at)."""
+    (ka, xa), (kb, xb) = a, b
+    if ka and kb:
+        return None if xa == xb else ("a" if xa < xb else "b")
+    if ka and xa <= xb:
+        return "a"
+    if kb and xb <= xa:
+        return "b"
+    return None
 
 
 def plot_pairs(pairs: list, path: Path, title: str) -> None:
@@ -178,7 +195,11 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
          "one side has run it (a paired "
          "design: the same particles enter at the same places and times until the variant's physics "
          "moves them). Discordant pairs: one side clogged, the other not; the exact test asks "
-         "whether they lean one way (McNemar, two-sided).", "",
+         "whether they lean one way (McNemar, two-sided). Where every trial clogs, P cannot move and "
+         "what a variant moves is the time to the clog: the pairs are also ordered by D̄ at the "
+         "clog (a trial that did not clog counts as clogging after the D̄ it reached), with the "
+         "exact sign test of that order. At a fixed D̄ stop, P is the chance of clogging by then, "
+         "so a variant that clogs earlier raises P wherever P is below 1.", "",
          "| comparison | φ̄ | seed | baseline | variant |", "|---|---|---|---|---|"]
     summary, figs = [], []
     header = len(L)
@@ -189,9 +210,11 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
         oa, ob = trial_outcomes(da, cmp.a.select), trial_outcomes(db, cmp.b.select)
         common = sorted(set(oa) & set(ob))
         up = down = both = 0
+        first = {"a": 0, "b": 0}
+        ratios = []
         pairs = []
         for key in common:
-            (wa, done_a, ka), (wb, done_b, kb) = oa[key], ob[key]
+            (wa, done_a, ka, xa), (wb, done_b, kb, xb) = oa[key], ob[key]
             if wa == wb == "pending":
                 continue
             L.append(f"| {cmp.label} | {key[0]:g} | {key[1]} | {wa} | {wb} |")
@@ -199,6 +222,11 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
                 both += 1
                 up += int(kb and not ka)
                 down += int(ka and not kb)
+                who = first_to_clog((ka, xa), (kb, xb))
+                if who is not None:
+                    first[who] += 1
+                if ka and kb:
+                    ratios.append(xb / xa)
                 pairs.append((key[1], _series_of(da, cmp.a.select, key[0], key[1]),
                               _series_of(db, cmp.b.select, key[0], key[1])))
         if pairs and figdir is not None:
@@ -213,6 +241,15 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
             summary.append(f"- {cmp.label}: {both} pair(s) done on both sides; the variant clogged "
                            f"where the baseline did not in {up}, the reverse in {down} "
                            f"(exact sign test p = {p:.3g}).")
+            m = first["a"] + first["b"]
+            if m:
+                pt = binomtest(first["b"], m, 0.5).pvalue
+                rr = (f"; D̄ at the clog, variant ÷ baseline: "
+                      f"{', '.join(f'{r:.2f}' for r in ratios)}" if ratios else "")
+                summary.append(f"  Time to clog (D̄, a trial not clogged counts as clogging after "
+                               f"the D̄ it reached): the variant clogged first in {first['b']} of "
+                               f"{m} ordered pair(s), the baseline in {first['a']} (exact sign test "
+                               f"p = {pt:.3g}){rr}.")
     if len(L) == header:
         return ["", "No comparison has a seed run on both sides yet."]
     L += [""] + (summary or ["No pair is done on both sides yet."])

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from analysis import reference_case as rc
 from tests.campaign_helpers import run_clog
 
@@ -135,9 +137,27 @@ def test_comparison_trial_by_trial_pairs_equal_seeds_and_counts_discordant_pairs
     up, down = int((b & ~a).sum()), int((a & ~b).sum())
     assert (f"- later clogging: 12 pair(s) done on both sides; the variant clogged where the "
             f"baseline did not in {up}, the reverse in {down}") in text
+    # time to clog: the variant (higher φ̄50) should clog later where the order can be told
+    ta = np.where(a, da["D_clog"].values, da["D_end"].values)
+    tb = np.where(b, db["D_clog"].values, db["D_end"].values)
+    b_first = int(((b & a & (tb < ta)) | (b & ~a & (tb <= ta))).sum())
+    a_first = int(((a & b & (ta < tb)) | (a & ~b & (ta <= tb))).sum())
+    assert (f"the variant clogged first in {b_first} of {a_first + b_first} ordered pair(s), "
+            f"the baseline in {a_first}") in text
     assert "| w/d 1.7 vs 1.8 | 0.07 | " + str(seed) not in text      # not a pair
     assert (tmp_path / "page" / "pair-later-clogging.png").is_file()
     assert "](page/pair-later-clogging.png)" in text
+
+
+def test_first_to_clog_orders_pairs_and_respects_censoring():
+    """(clogged, D̄): D̄ at the clog, or the D̄ a trial that did not clog reached."""
+    assert rc.first_to_clog((True, 30.0), (True, 87.0)) == "a"
+    assert rc.first_to_clog((True, 87.0), (True, 30.0)) == "b"
+    assert rc.first_to_clog((True, 120.0), (False, 200.0)) == "a"
+    assert rc.first_to_clog((False, 200.0), (True, 150.0)) == "b"
+    assert rc.first_to_clog((False, 200.0), (False, 200.0)) is None
+    assert rc.first_to_clog((True, 50.0), (False, 40.0)) is None    # stopped before the clog
+    assert rc.first_to_clog((True, 50.0), (True, 50.0)) is None
 
 
 def test_paired_table_without_any_pair_says_so():
