@@ -241,10 +241,11 @@ def _md_table(head, rows) -> str:
     return "\n".join(out)
 
 
-def page(records, budgets, png_name: str, meta: dict, variants=None) -> str:
+def page(records, budgets, png_name: str, meta: dict, variants=None, calibrated=None) -> str:
     """The markdown of ``docs/speed-vs-error.md`` (every number from ``records``/``budgets``/``meta``;
     ``variants``: {"drag": records, "trial": records} of the PSM variant sweep,
-    :mod:`analysis.psm_variants_page`)."""
+    :mod:`analysis.psm_variants_page`; ``calibrated``: records of
+    :func:`solver.verification.accuracy.run_calibrated`, :mod:`analysis.calibrated_page`)."""
     cases = cases_of(records)
     tol = {r["case"]: r["tolerance"] for r in records}
     units = {r["case"]: r["error_units"] for r in records}
@@ -354,6 +355,10 @@ def page(records, budgets, png_name: str, meta: dict, variants=None) -> str:
         from analysis.psm_variants_page import section
         L += section(variants.get("drag", []), meta.get("command", "clog bench accuracy"),
                      variants.get("trial"))
+    if calibrated and "paper" in budgets:
+        from analysis.calibrated_page import section as calibrated_section
+        L += calibrated_section(calibrated, records, budgets["paper"],
+                                meta.get("command", "clog bench accuracy"))
     L += ["", "## Plot", "", f"![speed against error]({png_name})", "",
           "Grey step line: the Pareto front of each case (no configuration is both cheaper and "
           "more accurate than a point on it). Green rings: the fidelity tiers.", "",
@@ -405,12 +410,13 @@ def observations(records) -> list[str]:
     return out
 
 
-def write_page(records, budgets, doc_path, meta, png_path=None, variants=None) -> tuple[str, str]:
+def write_page(records, budgets, doc_path, meta, png_path=None, variants=None,
+               calibrated=None) -> tuple[str, str]:
     """Write the page and its PNG (next to it unless ``png_path``); returns both paths."""
     doc_path = str(doc_path)
     png_path = str(png_path) if png_path else os.path.splitext(doc_path)[0] + ".png"
     plot_pareto(records, budgets, png_path)
     rel = os.path.relpath(png_path, os.path.dirname(os.path.abspath(doc_path)))
     with open(doc_path, "w") as f:
-        f.write(page(records, budgets, rel, meta, variants))
+        f.write(page(records, budgets, rel, meta, variants, calibrated))
     return doc_path, png_path

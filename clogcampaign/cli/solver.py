@@ -157,9 +157,18 @@ for name, (module, help_text) in benchmarks.items():
               help="Write the PSM variant records (with --psm-variants).")
 @click.option("--variants-from", "variants_from", type=click.Path(dir_okay=False), default=None,
               help="Reuse the PSM variant records of an earlier --variants-json.")
+@click.option("--calibrated", "calibrated_run", is_flag=True,
+              help="Also run the particle cases with the calibrated hydrodynamic radius at the "
+                   "fast-tier candidates (d/δx 6 and 8 BGK τ 1, d/δx 6 TRT τ 0.8; ΔR from "
+                   "clogcampaign/data/hydrodynamic_radius.json) for the page.")
+@click.option("--calibrated-json", "calibrated_json", type=click.Path(dir_okay=False), default=None,
+              help="Write the calibrated records (with --calibrated).")
+@click.option("--calibrated-from", "calibrated_from", type=click.Path(dir_okay=False), default=None,
+              help="Reuse the calibrated records of an earlier --calibrated-json.")
 @user_errors
 def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, reuse_cost,
-             psm_variants, variants_json, variants_from):
+             psm_variants, variants_json, variants_from, calibrated_run, calibrated_json,
+             calibrated_from):
     """Error of the clogging-relevant verification cases vs cost (s/step, projected trial)."""
     import datetime
     import os
@@ -201,6 +210,25 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, re
                 and all(isinstance(r, dict) and need <= set(r) for r in drag)):
             raise CampaignError("--variants-from", f"{variants_from}: must hold a non-empty list "
                                                    f"'drag' of records with keys {', '.join(sorted(need))}")
+    if calibrated_run and calibrated_from:
+        raise CampaignError("--calibrated-from", "contradicts --calibrated (reuse or run, not both)")
+    if calibrated_json and not calibrated_run:
+        raise CampaignError("--calibrated-json", "needs --calibrated (the records it writes)")
+    calibrated = None
+    if calibrated_from:
+        try:
+            calibrated = json.loads(Path(calibrated_from).read_text())
+        except (OSError, ValueError) as exc:
+            raise CampaignError("--calibrated-from", f"{calibrated_from}: not a readable JSON file ({exc})")
+        need = {"case", "resolution", "collision", "tau", "precision", "error", "radius_offset_lu"}
+        if not (isinstance(calibrated, list) and calibrated
+                and all(isinstance(r, dict) and need <= set(r) for r in calibrated)):
+            raise CampaignError("--calibrated-from", f"{calibrated_from}: must be a non-empty list "
+                                                     f"of records with keys {', '.join(sorted(need))}")
+    offsets = None
+    if calibrated_run:
+        from ..hydro_radius import radius_offset
+        offsets = {cfg: radius_offset(cfg[0], cfg[1], cfg[2]) for cfg in acc.CALIBRATED_CANDIDATES}
     load0 = os.getloadavg()
     records = acc.run_accuracy(cases=cases, quick=quick, errors_from=old, configs=configs,
                                cost=not reuse_cost, progress=lambda s: click.echo(s, err=True))
@@ -211,6 +239,10 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, re
                     "trial": pv.run_trials(progress=lambda s: click.echo(s, err=True))}
         if variants_json:
             Path(variants_json).write_text(json.dumps(variants, indent=1, default=float))
+    if calibrated_run:
+        calibrated = acc.run_calibrated(offsets, progress=lambda s: click.echo(s, err=True))
+        if calibrated_json:
+            Path(calibrated_json).write_text(json.dumps(calibrated, indent=1, default=float))
     click.echo(ap.text_table(records))
     if json_path:
         Path(json_path).write_text(json.dumps(records, indent=1, default=float))
@@ -226,7 +258,9 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, re
                 + (f" --errors-from {errors_from}" if errors_from else "")
                 + (" --reuse-cost" if reuse_cost else "")
                 + (" --psm-variants" if psm_variants else "")
-                + (f" --variants-from {variants_from}" if variants_from else ""),
+                + (f" --variants-from {variants_from}" if variants_from else "")
+                + (" --calibrated" if calibrated_run else "")
+                + (f" --calibrated-from {calibrated_from}" if calibrated_from else ""),
                 "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
                 "commit": commit_with_dirty("solver"), "machine": machine_description() + (
                     f" (this run; the reused costs are from the run that wrote {errors_from}, whose "
@@ -244,5 +278,6 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, re
                 "cost_steps": "median of 20 single timed coupled steps after 5 warm-up steps; the smallest "
                               "of 2 round-robin passes over all configurations",
                 "definitions": acc.DEFINITIONS}
-        ap.write_page(records, budgets, doc_path, meta, png_path=plot_path, variants=variants)
+        ap.write_page(records, budgets, doc_path, meta, png_path=plot_path, variants=variants,
+                      calibrated=calibrated)
         click.echo(f"page: {doc_path}")

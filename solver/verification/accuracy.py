@@ -1,8 +1,9 @@
 """Speed against error: the error of each verification case that matters for clogging,
 and the cost of the configuration, over resolution d/δx, collision operator/τ and precision.
 
-One public function per case, each ``(resolution, collision, tau, precision) -> dict`` with the
-signed ``error`` in the verification case's own definition (and ``error_units``), ``value``,
+One public function per case, each ``(resolution, collision, tau, precision) -> dict`` (the
+particle cases also take ``radius_offset_lu``, ΔR in δx: the calibrated hydrodynamic radius,
+:func:`run_calibrated`) with the signed ``error`` in the verification case's own definition (and ``error_units``), ``value``,
 ``reference``, ``tolerance``, ``passed`` and scalar ``details``. Each calls the existing
 verification function (nothing is re-implemented here):
 
@@ -103,7 +104,7 @@ def _result(error, units, rec, t0, **details) -> dict:
 # the cases
 # ---------------------------------------------------------------------------------------------
 def sphere_drag_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
-                      precision: str = "f64", c: float = 0.125) -> dict:
+                      precision: str = "f64", c: float = 0.125, radius_offset_lu: float = 0.0) -> dict:
     """Zick & Homsy sphere-array drag at solid fraction ``c`` (:func:`solver.verification.lbm.sphere_drag`, full size):
     error = K/K_ZH − 1 (relative, signed; the verification tolerance is 5 %). The steady-state
     criterion is 1e-7 relative per 100 steps for f64, 1e-6 for f32 (whose round-off keeps U from
@@ -112,7 +113,8 @@ def sphere_drag_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
     _check(resolution, collision, tau, precision)
     t0 = time.perf_counter()
     rec = sphere_drag(c, int(resolution), tau, collision, dtype=_DTYPES[precision],
-                      rtol_steady=1e-7 if precision == "f64" else 1e-6, max_steps=200_000)
+                      rtol_steady=1e-7 if precision == "f64" else 1e-6, max_steps=200_000,
+                      radius_offset=radius_offset_lu)
     return _result(rec.details["rel_error"], "relative", rec, t0, c=c)
 
 
@@ -137,7 +139,7 @@ def poiseuille_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
 
 
 def lubrication_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
-                      precision: str = "f64") -> dict:
+                      precision: str = "f64", radius_offset_lu: float = 0.0) -> dict:
     """Two-sphere approach force vs Stokes + (2.11) (figure 3b), on the reduced set-up of the
     quick verification case (6d × 3d × 3d, start 1d apart, Re_p 0.4, ζ/d ∈ {0.01, 0.05, 0.1, 0.2,
     0.5}): error = the worst signed relative error of F/F_St over those ζ (tolerance 10 %)."""
@@ -146,7 +148,7 @@ def lubrication_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
     t0 = time.perf_counter()
     recs = figure3b_lubrication(resolution=int(resolution), box_d=(6, 3, 3), re_p=0.4, zeta0_d=1.0,
                                 zetas_d=(0.01, 0.05, 0.1, 0.2, 0.5), tau=tau, collision=collision,
-                                precision=precision)
+                                precision=precision, radius_offset_lu=radius_offset_lu)
     worst = recs[-1]
     per = {f"rel_error_zeta{r.details['zeta_over_d']:g}d": float(r.details["rel_error"])
            for r in recs[:-1]}
@@ -154,7 +156,7 @@ def lubrication_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
 
 
 def equilibrium_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
-                      precision: str = "f64") -> dict:
+                      precision: str = "f64", radius_offset_lu: float = 0.0) -> dict:
     """DLVO–hydrodynamic equilibrium (figure 4 in fluid), reduced: 3d periodic box, 40 µs (the
     quick verification case; the paper's box is 5d): error = ζ/σ − 0.66 (absolute, in σ;
     tolerance 0.01σ, and the record also requires a settled tail)."""
@@ -162,7 +164,8 @@ def equilibrium_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
     _check(resolution, collision, tau, precision)
     t0 = time.perf_counter()
     rec = figure4_in_fluid(resolution=int(resolution), box_d=3, t_end=40e-6, tau=tau,
-                           collision=collision, precision=precision)
+                           collision=collision, precision=precision,
+                           radius_offset_lu=radius_offset_lu)
     return _result(rec.value - rec.reference, "sigma (absolute)", rec, t0)
 
 
@@ -176,7 +179,7 @@ def no_rebound_approach_mach(resolution: int, tau: float, st_b: float = 0.4) -> 
 
 
 def no_rebound_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
-                     precision: str = "f64") -> dict:
+                     precision: str = "f64", radius_offset_lu: float = 0.0) -> dict:
     """No rebound at St_B = 0.4 (figure 3a), reduced as the quick verification case (6d × 3d × 3d,
     2d apart, 2 viscous times after contact): error = max gap after contact / d (absolute;
     tolerance 0.01 d). Refused (ParameterError) when the approach velocity exceeds the lattice
@@ -187,7 +190,7 @@ def no_rebound_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
     t0 = time.perf_counter()
     rec = figure3a_rebound(resolution=int(resolution), box_d=(6, 3, 3), sep0_d=2.0,
                            after_viscous_times=2.0, tau=tau, collision=collision,
-                           precision=precision)
+                           precision=precision, radius_offset_lu=radius_offset_lu)
     return _result(rec.value, "d (absolute)", rec, t0)
 
 
@@ -299,6 +302,27 @@ def _costs(configs, steps, rounds, progress) -> dict:
 _COST_KEYS = ("seconds_per_step", "projected_trial_seconds", "cost_refused", "cost_details")
 
 
+def _run_case(rec: dict, progress=None, **kw) -> None:
+    """Run ``rec``'s case at its configuration (keyword arguments ``kw`` to the case function)
+    and fill its error fields in place; a ParameterError is its refusal, a case that runs and
+    breaks (FloatingPointError, RuntimeError: NaN, never reached contact, ...) a measured
+    failure."""
+    case, res, col, tau, pre = (rec["case"], rec["resolution"], rec["collision"], rec["tau"],
+                                rec["precision"])
+    try:
+        r = CASE_FUNCTIONS[case](res, col, tau, pre, **kw)
+        rec.update({k: r[k] for k in ("error", "error_units", "tolerance", "passed",
+                                      "value", "reference", "wall_s", "details")})
+    except ParameterError as e:
+        rec["refused"] = str(e)
+    except (FloatingPointError, RuntimeError) as e:
+        rec["failed"] = f"{type(e).__name__}: {e}"
+    if progress:
+        progress(f"{case} d/dx={res} {col} tau={tau:g} {pre}"
+                 + (f" dR={kw['radius_offset_lu']:+.4f}" if kw.get("radius_offset_lu") else "")
+                 + f": {rec['error'] if rec['refused'] is None else rec['refused']}")
+
+
 def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: bool = True,
                  errors_from=None, configs=None, cost_steps: int = 20, cost_rounds: int = 2,
                  progress=None) -> list[dict]:
@@ -337,18 +361,7 @@ def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: boo
                    "precision": pre, "error": None, "error_units": ERROR_UNITS[case],
                    "tolerance": TOLERANCES[case], "passed": None, "refused": None, "failed": None}
             if errors:
-                try:
-                    r = CASE_FUNCTIONS[case](res, col, tau, pre)
-                    rec.update({k: r[k] for k in ("error", "error_units", "tolerance", "passed",
-                                                  "value", "reference", "wall_s", "details")})
-                except ParameterError as e:
-                    rec["refused"] = str(e)
-                except (FloatingPointError, RuntimeError) as e:
-                    # the case ran and broke (NaN, never reached contact, ...): a measured failure
-                    rec["failed"] = f"{type(e).__name__}: {e}"
-                if progress:
-                    progress(f"{case} d/dx={res} {col} tau={tau:g} {pre}: "
-                             f"{rec['error'] if rec['refused'] is None else rec['refused']}")
+                _run_case(rec, progress)
             elif old:
                 prev = old.get(_key(rec))
                 if prev is None:
@@ -360,6 +373,42 @@ def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: boo
                         rec[k] = v
             if cost or not old:
                 rec.update(cost_row)
+            out.append(rec)
+    return out
+
+
+#: configurations run with the calibrated radius (``clog bench accuracy --calibrated``): those at
+#: ≤ 1/3 of the paper tier's projected trial (docs/speed-vs-error.md: 0.20, 0.34 and 0.71 h against
+#: 2.35 h) whose nominal no-rebound error is within twice the paper tier's — the screening and
+#: standard numerics and TRT τ 0.8 at d/δx 6 (TRT τ ≥ 1.5 rebounds: 0.032–0.061 d)
+CALIBRATED_CANDIDATES = ((6, "bgk", 1.0, "f64"), (8, "bgk", 1.0, "f64"), (6, "trt", 0.8, "f64"))
+#: the cases in which a particle's mapped radius enters (Poiseuille has none: its error is the
+#: nominal configuration's whatever ΔR)
+PARTICLE_CASES = ("sphere_drag", "lubrication", "equilibrium", "no_rebound")
+
+
+def run_calibrated(offsets: dict, cases=PARTICLE_CASES, progress=None) -> list[dict]:
+    """The particle cases with the calibrated hydrodynamic radius (issue 12's ``fast`` tier
+    candidates): one record per (case, configuration) of ``offsets`` ({(resolution, collision,
+    tau, precision): ΔR in δx}, the committed table's values, which the caller reads), in
+    :func:`run_accuracy`'s record format plus ``hydrodynamic_radius: "calibrated"`` and
+    ``radius_offset_lu``. No cost is measured: the mapping visits the nodes of a sphere
+    ((R + ΔR)/R)³ larger in volume (1.17× at d/δx 8, ΔR 0.21 δx), a page that takes the nominal
+    row's cost says so."""
+    cases = tuple(cases)
+    for c in cases:
+        if c not in PARTICLE_CASES:
+            raise ParameterError("cases", f"{c!r} has no particle to calibrate; allowed: "
+                                          f"{', '.join(PARTICLE_CASES)}")
+    out = []
+    for (res, col, tau, pre), dr in offsets.items():
+        _check(res, col, tau, pre)
+        for case in cases:
+            rec = {"case": case, "resolution": int(res), "collision": col, "tau": float(tau),
+                   "precision": pre, "hydrodynamic_radius": "calibrated",
+                   "radius_offset_lu": float(dr), "error": None, "error_units": ERROR_UNITS[case],
+                   "tolerance": TOLERANCES[case], "passed": None, "refused": None, "failed": None}
+            _run_case(rec, progress, radius_offset_lu=float(dr))
             out.append(rec)
     return out
 
