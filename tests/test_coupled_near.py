@@ -2,7 +2,6 @@
 overlap another's skip the workspace) against every particle on the workspace path, bit for bit,
 over coupled steps (shared nodes, moving particles, a particle leaving the map). Single-threaded,
 tiny reduced test cell."""
-import numba
 import numpy as np
 import pytest
 
@@ -14,12 +13,7 @@ SCENE = dict(w_d=1.8, St=0.1, phi=0.2, stop_D=200.0, resolution=6, h_d=6.0, l_d=
              ridge_count=2)
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    old = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(old)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def test_near_shortcut_step_bit_identical_to_workspace_for_all(monkeypatch):

@@ -69,12 +69,7 @@ def golden_record() -> dict:
     }
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    old = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(old)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 _CHILD = r"""

@@ -20,12 +20,7 @@ from solver.errors import ParameterError
 FLOW = dict(w_d=2.0, phi=0.2, St=0.3, resolution=6, h_d=4.0, l_d=8.0, ridge_count=1, stop_D=1.0)
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    old = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(old)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def _strip(rec):

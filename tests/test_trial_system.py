@@ -1,7 +1,6 @@
 """CoupledSystem (solver.coupling.system): momentum conservation of the join, the partial PSM-flag
 update against the LBM's full rescan, compaction. Runs single-threaded (the machine is shared:
 tiny parallel regions on an oversubscribed core cost milliseconds each)."""
-import numba
 import numpy as np
 import pytest
 
@@ -17,12 +16,7 @@ DT = (1.0 / 6.0) * DX * DX / NU
 UNITS = LatticeUnits(DX, DT, 1000.0)
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    old = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(old)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def _box(pos_lu, vel, shape=(24, 24, 24), **kw):

@@ -136,6 +136,22 @@ def _bench_command(name, module, help_text):
 for name, (module, help_text) in benchmarks.items():
     _bench_command(name, module, help_text)
 
+def _records_file(option: str, path: str, need: set, under: str | None = None):
+    """The JSON of an earlier run's records (``option``'s file): a non-empty list of dicts with the
+    keys ``need`` — or, with ``under``, a dict holding that list under that key — else a one-line
+    CampaignError naming the option."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise CampaignError(option, f"{path}: not a readable JSON file ({exc})")
+    recs = (data.get(under) if isinstance(data, dict) else None) if under else data
+    if not (isinstance(recs, list) and recs and all(isinstance(r, dict) and need <= set(r) for r in recs)):
+        where = f"a non-empty list '{under}'" if under else "a non-empty list"
+        raise CampaignError(option, f"{path}: must hold {where} of records with keys "
+                                    f"{', '.join(sorted(need))}")
+    return data
+
+
 @bench.command("accuracy")
 @click.option("--quick", is_flag=True, help="Small subset: d/δx 6, 10; BGK τ 1, TRT τ 1.5; f64; LBM cases.")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
@@ -180,14 +196,8 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, re
         raise CampaignError("--plot", f"{plot_path}: suffix must be .png, .pdf or .svg")
     old = None
     if errors_from:
-        try:
-            old = json.loads(Path(errors_from).read_text())
-        except (OSError, ValueError) as exc:
-            raise CampaignError("--errors-from", f"{errors_from}: not a readable JSON file ({exc})")
-        need = {"case", "resolution", "collision", "tau", "precision", "error"}
-        if not (isinstance(old, list) and old and all(isinstance(r, dict) and need <= set(r) for r in old)):
-            raise CampaignError("--errors-from", f"{errors_from}: must be a non-empty list of records "
-                                                 f"with keys {', '.join(sorted(need))}")
+        old = _records_file("--errors-from", errors_from,
+                            {"case", "resolution", "collision", "tau", "precision", "error"})
         configs = sorted({ap.config_key(r) for r in old})
         cases = ap.cases_of(old)
     else:
@@ -200,31 +210,18 @@ def accuracy(quick, json_path, plot_path, doc_path, budget_path, errors_from, re
         raise CampaignError("--variants-json", "needs --psm-variants (the records it writes)")
     variants = None
     if variants_from:
-        try:
-            variants = json.loads(Path(variants_from).read_text())
-        except (OSError, ValueError) as exc:
-            raise CampaignError("--variants-from", f"{variants_from}: not a readable JSON file ({exc})")
-        need = {"resolution", "weighting", "solid_operator", "c", "error"}
-        drag = variants.get("drag") if isinstance(variants, dict) else None
-        if not (isinstance(drag, list) and drag
-                and all(isinstance(r, dict) and need <= set(r) for r in drag)):
-            raise CampaignError("--variants-from", f"{variants_from}: must hold a non-empty list "
-                                                   f"'drag' of records with keys {', '.join(sorted(need))}")
+        variants = _records_file("--variants-from", variants_from,
+                                 {"resolution", "weighting", "solid_operator", "c", "error"},
+                                 under="drag")
     if calibrated_run and calibrated_from:
         raise CampaignError("--calibrated-from", "contradicts --calibrated (reuse or run, not both)")
     if calibrated_json and not calibrated_run:
         raise CampaignError("--calibrated-json", "needs --calibrated (the records it writes)")
     calibrated = None
     if calibrated_from:
-        try:
-            calibrated = json.loads(Path(calibrated_from).read_text())
-        except (OSError, ValueError) as exc:
-            raise CampaignError("--calibrated-from", f"{calibrated_from}: not a readable JSON file ({exc})")
-        need = {"case", "resolution", "collision", "tau", "precision", "error", "radius_offset_lu"}
-        if not (isinstance(calibrated, list) and calibrated
-                and all(isinstance(r, dict) and need <= set(r) for r in calibrated)):
-            raise CampaignError("--calibrated-from", f"{calibrated_from}: must be a non-empty list "
-                                                     f"of records with keys {', '.join(sorted(need))}")
+        calibrated = _records_file("--calibrated-from", calibrated_from,
+                                   {"case", "resolution", "collision", "tau", "precision", "error",
+                                    "radius_offset_lu"})
     offsets = None
     if calibrated_run:
         from ..hydro_radius import radius_offset
