@@ -79,6 +79,7 @@ def section(calibrated: list[dict], grid: list[dict], paper: dict, command: str)
                  + ".")
     else:
         L.append("- No candidate meets the bar.")
+    tol = {g["case"]: g["tolerance"] for g in grid if g.get("tolerance") is not None}
     for r in rows:
         if r["qualifies"]:
             continue
@@ -89,6 +90,7 @@ def section(calibrated: list[dict], grid: list[dict], paper: dict, command: str)
         for case in r["worse"]:
             n, c = r["errors"][case]
             why.append(f"{case} {_f(c)} against {paper['errors'][case]:.3g}"
+                       + (f" (verification tolerance {tol[case]:g})" if case in tol else "")
                        + (" (no particle: ΔR cannot move it)" if n == c else ""))
         L.append(f"- {config_label(r['config'])}: " + "; ".join(why) + ".")
     return L

@@ -45,7 +45,8 @@ def test_bar_needs_every_case_and_the_cost():
     assert rows[8]["worse"] == [] and rows[8]["qualifies"]
     text = "\n".join(cp.section(cal, GRID, PAPER, "clog bench accuracy --calibrated"))
     assert "Meet the bar: d/δx 8, BGK τ 1, f64 (0.30× the paper tier's cost)" in text
-    assert "poiseuille +0.0083 against 0.0031 (no particle: ΔR cannot move it)" in text
+    assert ("poiseuille +0.0083 against 0.0031 (verification tolerance 0.1) (no particle: ΔR "
+            "cannot move it)") in text
 
 
 def test_a_case_worse_than_the_paper_fails_and_a_costly_candidate_fails():
