@@ -39,6 +39,12 @@ MACH_MAX = 0.1
 #: the PSM solid operators (Fluid's ``solid_operator``): NEBB (Noble & Torczynski 1998, the
 #: paper's), superposition, SC3 (Owen et al. 2011); definitions in :mod:`solver.lbm.psm_node`
 SOLID_OPERATORS = ("nebb", "superposition", "sc3")
+#: default ``Fluid.psm_merge_gap``: a fluid run of at most this many nodes between two PSM runs
+#: of a line goes through the PSM update with B = 0 (the fluid result to round-off, 1e-15; zero
+#: force there). In a suspension a PSM line holds about 14 runs and the per-run loop overhead
+#: costs as much as the PSM arithmetic: at φ̄ 0.2 in the paper cell the LBM phase fell 8–15 % at
+#: 16 against 0, 8 in between (docs/perf-notes.md, "Coupled step at φ̄ 0.2").
+PSM_MERGE_GAP = 16
 
 
 @contextlib.contextmanager
@@ -277,7 +283,7 @@ class Fluid:
         self.skip_wall_nodes = True
         #: fluid runs of at most this many nodes between PSM runs go through the PSM update
         #: (B = 0 there: the fluid result to round-off); 0 = every fluid run stays a fluid run
-        self.psm_merge_gap = 0
+        self.psm_merge_gap = PSM_MERGE_GAP
         self.parity = 0
         self.time = 0
         self._warm = [False, False]
