@@ -7,8 +7,10 @@ import math
 import pytest
 
 from solver.coupling import bench
+from solver.lbm.fluid import PSM_MERGE_GAP
 
-SWITCHES = {"no_dlvo", "minimal_n_sub", "early_stop_on_clog", "no_wall_work", "particle_work_2N",
+SWITCHES = {"no_dlvo", "minimal_n_sub", "early_stop_on_clog", "no_wall_work", "psm_merge_gap",
+            "particle_work_2N",
             "particle_work_2x_domain", "dlvo_pairs_within_cutoff"}
 
 
@@ -61,3 +63,9 @@ def test_switch_rows_describe_their_states(rows):
     f = sw["dlvo_pairs_within_cutoff"]
     assert f["pairs_cutoff"] >= f["pairs_contact"] >= 0
     assert sw["minimal_n_sub"]["n_sub"] < sw["minimal_n_sub"]["n_sub_fixed"]
+
+
+@pytest.mark.slow
+def test_merge_gap_switch_times_the_default_gap_against_none(rows):
+    sw = {r["name"]: r for r in rows if r["kind"] == "switch"}["psm_merge_gap"]
+    assert sw["gap"] == PSM_MERGE_GAP and sw["with_ms"] > 0 and sw["without_ms"] > 0

@@ -34,6 +34,9 @@ velocity), then ``warm`` + ``steps`` coupled LBM steps.
     with the kernel skipping the wall solid nodes vs updating them like fluid, through the
     kernel's switch ``Fluid.skip_wall_nodes`` where the LBM has it (``kernel_switch = true``);
     without that switch, vs an all-fluid box of the same node count (every node collided).
+  - ``psm_merge_gap``: the LBM phase of coupled steps on the φ̄ = 0.2 state with the default
+    ``Fluid.psm_merge_gap`` (short fluid runs between PSM runs taken into the PSM update) vs gap 0
+    (every fluid run its own loop), alternating rounds.
   - ``particle_work_2N`` / ``particle_work_2x_domain``: mapping + gather + DEM per LBM step at
     N particles (φ̄ 0.1) vs ≈ 2N (φ̄ 0.2) in the same cell, and vs ≈ N (φ̄ 0.05) in a cell twice
     as long (``n_with``, ``n_without``; work ∝ particles gives ratio ≈ n_without / n_with,
@@ -65,7 +68,7 @@ import numpy as np
 from solver.trial.injection import InjectionRegion, inject
 from solver.dem import DEM, DEMParams, make_state
 from solver.dem.cells import find_pairs
-from solver.lbm.fluid import Fluid
+from solver.lbm.fluid import PSM_MERGE_GAP, Fluid
 from solver.trial.run import Scene, Trial, run_trial
 
 ROUNDS = 3                       # alternating rounds of each with/without pair (best of)
@@ -216,6 +219,25 @@ def _switch_walls(fluid, warm, steps, fluid_nodes):
                    wall_fraction=1.0 - fluid_nodes / n, nodes=n, kernel_switch=switch)
 
 
+def _switch_merge_gap(sysm, steps, coupled_ms):
+    """The LBM phase with the default PSM merge gap against gap 0, alternating rounds of coupled
+    steps on the same (evolving) suspension."""
+    fl = sysm.fluid
+    k = max(2, steps // ROUNDS)
+
+    def lbm_ms(gap):
+        def run():
+            fl.psm_merge_gap = gap
+            return _timed_steps(sysm, 0, k)[1]["lbm"]
+        return run
+    a, b = _alternate(lbm_ms(PSM_MERGE_GAP), lbm_ms(0))
+    fl.psm_merge_gap = PSM_MERGE_GAP
+    return _switch("psm_merge_gap", a, b, "LBM phase of the coupled step", coupled_ms,
+                   f"fluid runs of <= {PSM_MERGE_GAP} nodes between PSM runs through the PSM update "
+                   f"(Fluid.psm_merge_gap, the default) vs 0, best of alternating rounds of {k} "
+                   "coupled steps on the phi 0.2 state", gap=PSM_MERGE_GAP)
+
+
 def _switch_particle_work(base, warm, steps):
     L = base["l_d"]
     cases = ((L, 0.1), (L, 0.2), (2 * L, 0.05))
@@ -328,6 +350,7 @@ def run_benchmark(quick: bool = False) -> list[dict]:
           _switch_n_sub(s02, reps, coupled[0.2], dem_in_step[0.2]),
           _switch_early_stop(quick),
           _switch_walls(fl, warm, steps, fluid_nodes),
+          _switch_merge_gap(s02, steps, coupled[0.2]),
           *_switch_particle_work(base, 5, max(10, steps // 6)),
           _switch_dlvo_list(trials[0.36].system, coupled[0.36])]
     for r in sw:
