@@ -420,8 +420,9 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
             L += ["", "No data yet (no collected dataset in the store).", ""]
             continue
         tier = ds.attrs.get("fidelity", "?")
-        L += ["", f"Tier `{tier}`; campaign `{ds.attrs.get('campaign_name', '?')}`; code "
-                  f"`{ds.attrs.get('code_version', '?')}`.", "",
+        L += ["", f"Tier `{tier}`; campaign `{ds.attrs.get('campaign_name', '?')}`; collected by "
+                  f"code `{ds.attrs.get('code_version', '?')}` (each trial's own code version is in "
+                  "its record).", "",
               "| point | lattice geometry | φ̄ | clogged / done | failed | pending | P | Wilson 95 % | D̄ at clog | exits at end | median wall s |",
               "|---|---|---|---|---|---|---|---|---|---|---|"]
         for p in _points(ds):
