@@ -415,8 +415,13 @@ def evaluate(claims, datasets: dict[str, xr.Dataset], n_boot: int = 1000) -> lis
                 else:
                     o = eval_count_rule(rule, ds)
                 outs.append(decisive(o, rule.direction, bias))
+            # rules that read the same point give the same reading: list it, and count its
+            # trials, once (two rules at φ̄ 0.01 over one trial are n = 1, not 2)
+            reading = {}
+            for o in outs:
+                reading.setdefault(o.ours, o.n)
             rows.append(Row(cl.id, cl.title, cl.paper.source, cl.paper.value, name,
-                            "; ".join(o.ours for o in outs), sum(o.n for o in outs), tier_text(ds),
+                            "; ".join(reading), sum(reading.values()), tier_text(ds),
                             "; ".join(bias.differs) if bias.reduced else "paper scene",
                             bias.reduced, combine(outs),
                             [f"{r.kind()}: {o.result}" + ("" if o.decisive else " (not decisive here)")

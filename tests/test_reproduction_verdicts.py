@@ -61,6 +61,12 @@ def test_at_least_gives_each_verdict(c, d, verdict):
     assert rows[0].n == d and f"{c}/{d}" in rows[0].ours and "[" in rows[0].ours
 
 
+def test_two_rules_on_one_point_count_its_trials_once():
+    cl = claims(("p", "a", "P", [AT_LEAST, "{P_at_least: 0.5, of: 10, at: {w_d: 1.8, phi: 0.07}}"]))
+    row = V.evaluate(cl, {"a": counts_ds("a", {(0, 0): (2, 3)}, 10)})[0]
+    assert row.n == 3 and row.ours.count("2/3") == 1, row
+
+
 def test_claim_without_data_says_so_and_other_claims_still_judged():
     cl = claims(("ref", "a", "P", [AT_LEAST]), ("adh", "b, c", "P", [AT_LEAST]))
     rows = V.evaluate(cl, {"a": counts_ds("a", {(0, 0): (7, 10)}, 10)})
