@@ -7,6 +7,7 @@ import json
 import numpy as np
 
 from analysis import reference_case as rc
+from analysis import reference_pairs as rp
 from tests.campaign_helpers import run_clog
 
 CAMPAIGN = """\
@@ -151,16 +152,16 @@ def test_comparison_trial_by_trial_pairs_equal_seeds_and_counts_discordant_pairs
 
 def test_first_to_clog_orders_pairs_and_respects_censoring():
     """(clogged, D̄): D̄ at the clog, or the D̄ a trial that did not clog reached."""
-    assert rc.first_to_clog((True, 30.0), (True, 87.0)) == "a"
-    assert rc.first_to_clog((True, 87.0), (True, 30.0)) == "b"
-    assert rc.first_to_clog((True, 120.0), (False, 200.0)) == "a"
-    assert rc.first_to_clog((False, 200.0), (True, 150.0)) == "b"
-    assert rc.first_to_clog((False, 200.0), (False, 200.0)) is None
-    assert rc.first_to_clog((True, 50.0), (False, 40.0)) is None    # stopped before the clog
-    assert rc.first_to_clog((True, 50.0), (True, 50.0)) is None
+    assert rp.first_to_clog((True, 30.0), (True, 87.0)) == "a"
+    assert rp.first_to_clog((True, 87.0), (True, 30.0)) == "b"
+    assert rp.first_to_clog((True, 120.0), (False, 200.0)) == "a"
+    assert rp.first_to_clog((False, 200.0), (True, 150.0)) == "b"
+    assert rp.first_to_clog((False, 200.0), (False, 200.0)) is None
+    assert rp.first_to_clog((True, 50.0), (False, 40.0)) is None    # stopped before the clog
+    assert rp.first_to_clog((True, 50.0), (True, 50.0)) is None
 
 
 def test_paired_table_without_any_pair_says_so():
     """A study whose comparisons share no seed gets one line instead of an empty table."""
     study = rc.Study(title="t", sections=[], comparisons=[])
-    assert rc.paired_rows(study, lambda s: None) == ["", "No comparison has a seed run on both sides yet."]
+    assert rp.paired_rows(study, lambda s: None) == ["", "No comparison has a seed run on both sides yet."]
