@@ -20,8 +20,11 @@ from lbmpy.advanced_streaming import LBMPeriodicityHandling, Timestep
 _CACHE = {}
 
 
-def _kernels(shape, dtype):
-    key = (tuple(shape), np.dtype(dtype).name)
+def _kernels(shape, dtype, psm=None):
+    """lbmpy's even/odd AA kernels for ``shape`` (cached); ``psm`` = (B, u_s (3, ...)): with its
+    PSM (``PSMConfig``, NEBB solid collision, Noble & Torczynski's, as this solver's) on those
+    fields."""
+    key = (tuple(shape), np.dtype(dtype).name, psm is not None)
     if key in _CACHE:
         return _CACHE[key]
     nthreads = numba.get_num_threads()
@@ -31,12 +34,21 @@ def _kernels(shape, dtype):
     pdfs = dh.add_array("pdfs", values_per_cell=19, dtype=np.dtype(dtype).name)
     w = np.array([1 / 3] + [1 / 18] * 6 + [1 / 36] * 12)
     dh.cpu_arrays["pdfs"][...] = w.astype(dtype)
+    psm_cfg = None
+    if psm is not None:
+        from lbmpy.partially_saturated_cells import PSMConfig
+        fB = dh.add_array("B", values_per_cell=1, dtype=np.dtype(dtype).name)
+        fus = dh.add_array("us", values_per_cell=3, dtype=np.dtype(dtype).name)
+        dh.cpu_arrays["B"][1:-1, 1:-1, 1:-1] = psm[0]
+        dh.cpu_arrays["us"][1:-1, 1:-1, 1:-1] = np.moveaxis(psm[1], 0, -1)
+        psm_cfg = PSMConfig(fraction_field=fB, object_velocity_field=fus, solid_collision=1)
     kernels = {}
     desc = None
     for ts in (Timestep.EVEN, Timestep.ODD):
         cfg_lbm = LBMConfig(stencil=stencil, method=Method.SRT, relaxation_rate=1.0,
                             force_model=ForceModel.GUO, force=(0.0, 0.0, 1e-6),
-                            streaming_pattern="aa", timestep=ts, compressible=True)
+                            streaming_pattern="aa", timestep=ts, compressible=True,
+                            psm_config=psm_cfg)
         opt = LBMOptimisation(symbolic_field=pdfs, cse_global=True)
         last = None
         for target, vec in ((ps.Target.CurrentCPU, True), (ps.Target.CPU, False)):
@@ -48,7 +60,8 @@ def _kernels(shape, dtype):
                     cfg.cpu.vectorize.enable = True
                     cfg.cpu.vectorize.assume_inner_stride_one = True
                 kernels[ts] = create_lb_function(lbm_config=cfg_lbm, lbm_optimisation=opt, config=cfg)
-                desc = f"{target.name}, vectorize={vec}, openmp={nthreads}, cse_global, aa, SRT+Guo"
+                desc = (f"{target.name}, vectorize={vec}, openmp={nthreads}, cse_global, aa, SRT+Guo"
+                        + (", PSM (NEBB)" if psm is not None else ""))
                 break
             except Exception as exc:  # try the next, plainer configuration
                 last = exc
@@ -59,9 +72,10 @@ def _kernels(shape, dtype):
     return _CACHE[key]
 
 
-def mlups(shape, dtype, steps, repeats):
-    """(median MLUPS over ``repeats`` runs of ``steps`` steps, configuration string)."""
-    dh, kernels, periodic, desc = _kernels(shape, dtype)
+def mlups(shape, dtype, steps, repeats, psm=None):
+    """(median MLUPS over ``repeats`` runs of ``steps`` steps, configuration string); ``psm`` as
+    :func:`_kernels`'s."""
+    dh, kernels, periodic, desc = _kernels(shape, dtype, psm)
     order = (Timestep.EVEN, Timestep.ODD)
 
     def run(n):

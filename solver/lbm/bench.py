@@ -5,7 +5,11 @@
 extra keys (``nodes``, ``fluid_nodes``, ``bandwidth_gbs``, ``roofline_bytes``, ``threads``,
 ``steps``, ``lbmpy_config``), and one extra record with ``domain = "test_cell_psm0.2"`` that
 measures the PSM node update at solid fraction 0.2 (extra keys ``mlups_no_psm``,
-``psm_overhead`` = t_psm/t_plain − 1, ``solid_fraction``, ``n_spheres``).
+``psm_overhead`` = t_psm/t_plain − 1, ``solid_fraction``, ``n_spheres``; the peer: lbmpy's
+PSM kernel (``PSMConfig``, NEBB) on the same B and u_s, ``lbmpy_mlups`` and its own
+``lbmpy_psm_overhead`` against its plain kernel in the same run, ``ratio_lbmpy`` as in the
+other records: this solver's fluid-node MLUPS / lbmpy's, whose box of the same dimensions is all
+fluid).
 
 * MLUPS = fluid node updates per µs (wall solid nodes do no work and move no data; lbmpy's box
   is all fluid, so its MLUPS counts every node of the same dimensions).
@@ -27,7 +31,7 @@ from numba import njit, prange
 
 from solver.lbm.fluid import Fluid
 from solver.lbm import geometry
-from solver.lbm.psm import add_sphere_fraction
+from solver.lbm.psm import add_sphere_fraction, b_from_eps, weighting_code
 
 KEYS = ("domain", "precision", "mlups", "roofline_mlups", "ratio_roofline", "lbmpy_mlups",
         "ratio_lbmpy")
@@ -119,14 +123,15 @@ def _pack_spheres(g, radius, target, rng, tau):
     return eps, us, len(cen)
 
 
-def _lbmpy_mlups(shape, dtype, steps, repeats):
-    """lbmpy's D3Q19 SRT + Guo, AA pattern, vectorised, CSE, OpenMP; periodic. None if absent."""
+def _lbmpy_mlups(shape, dtype, steps, repeats, psm=None):
+    """lbmpy's D3Q19 SRT + Guo, AA pattern, vectorised, CSE, OpenMP; periodic; ``psm`` = (B, u_s):
+    with its PSM on those fields. None if absent."""
     try:
         from solver.lbm import _lbmpy_bench
     except ImportError:
         return None, None
     try:
-        return _lbmpy_bench.mlups(shape, dtype, steps, repeats)
+        return _lbmpy_bench.mlups(shape, dtype, steps, repeats, psm)
     except Exception as exc:  # lbmpy present but failed: report why
         return None, f"failed: {type(exc).__name__}: {exc}"[:200]
 
@@ -178,9 +183,17 @@ def run_benchmark(quick: bool = False, threads: int | None = None) -> list[dict]
         mlups = fluid * steps / t_psm / 1e6
         bw, nb = roof[dt]
         rmlups = bw / (2 * 19 * np.dtype(dt).itemsize) / 1e6
+        # the peer: lbmpy's PSM kernel on the same B and u_s against its plain kernel, same run
+        Bf = np.zeros(g.shape)
+        b_from_eps(eps, 1.0, Bf, weighting_code("B2"))
+        lb_psm, cfg = _lbmpy_mlups(g.shape, dt, steps, repeats, psm=(Bf, us))
+        lb_plain, _ = _lbmpy_mlups(g.shape, dt, steps, repeats)
         out.append({"domain": "test_cell_psm0.2", "precision": np.dtype(dt).name, "mlups": mlups,
                     "roofline_mlups": rmlups, "ratio_roofline": mlups / rmlups,
-                    "lbmpy_mlups": None, "ratio_lbmpy": None,
+                    "lbmpy_mlups": lb_psm, "ratio_lbmpy": (mlups / lb_psm) if lb_psm else None,
+                    "lbmpy_mlups_no_psm": lb_plain,
+                    "lbmpy_psm_overhead": (lb_plain / lb_psm - 1.0) if lb_psm and lb_plain else None,
+                    "lbmpy_config": cfg,
                     "mlups_no_psm": fluid * steps / t_plain / 1e6,
                     "psm_overhead": t_psm / t_plain - 1.0,
                     "solid_fraction": float(eps.sum() / fluid), "n_spheres": nsph,
