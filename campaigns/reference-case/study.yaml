@@ -71,6 +71,16 @@ sections:
       node takes part there, the solid velocity is the plain mean of theirs, and each receives
       the node's whole force (so forces at contacts count once per particle). Paired with the
       width-screening w/d 1.8 point.
+  - title: "Screening tier, snapped w/d 1.833, φ̄ 0.07 (this solver's sharing rule)"
+    store: records/reference-case-screening-phi0.07
+    note: >
+      The baseline of the next section at the paper's φ̄ 0.07, where the paper-tier trials of this
+      solver's rule did not clog by D̄ 200; at φ̄ 0.14 every trial of either rule clogged on this
+      geometry, so P could not show the rule's effect there. Seed 2019, seeds: point.
+  - title: "Ablation: the paper's own PSM sharing rule (screening, snapped w/d 1.833), φ̄ 0.07"
+    store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07
+    note: >
+      scene.mapping tclb at φ̄ 0.07, paired trial by trial with the section above.
   - title: "Ablation: injected particles start at rest (screening, snapped w/d 1.833), φ̄ 0.14"
     store: records/reference-case-ablation-snapped-inject-at-rest
     note: >
@@ -116,6 +126,9 @@ comparisons:
   - label: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-snapped-tclb-mapping}
+  - label: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-screening-phi0.07}
+    b: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07}
   - label: "injected at rest vs at the local fluid velocity (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-snapped-inject-at-rest}
