@@ -59,8 +59,10 @@ reference-case-page: install
 
 # docs/reproduction.md from the committed reproduction records (each store with trial records is
 # collected first; a claim whose campaigns have none reads "no data") and the claims file.
-# the reproduction stores, and the reference-case study's paper-tier store (claim 1's scene)
-REPRO_STORES := $(wildcard records/reproduction-*) records/reference-case-paper
+# the reproduction stores, and the reference-case study's paper-tier stores (claim 1's scene, with
+# this solver's and the paper's code's sharing rule)
+REPRO_STORES := $(wildcard records/reproduction-*) records/reference-case-paper \
+  records/reference-case-paper-tclb-mapping
 reproduction-page: install
 	@for s in $(REPRO_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
 	  $(BIN)/clog collect $$s || exit 1; done

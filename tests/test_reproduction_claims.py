@@ -35,12 +35,14 @@ claims:
 def test_shipped_claims_file_validates_and_names_every_reproduction_campaign():
     claims = load_claims(ROOT / "campaigns/reproduction/claims.yaml")
     from clogcampaign.spec import load_campaign
-    # the reproduction campaigns, and the reference-case study's paper-tier campaign (claim 1's
-    # scene exactly: paper tier, full scene, w/d 1.8, G 8 MPa/m, phi 0.07)
+    # the reproduction campaigns, and the reference-case study's paper-tier campaigns (claim 1's
+    # scene exactly: paper tier, full scene, w/d 1.8, G 8 MPa/m, phi 0.07; with this solver's
+    # and with the paper's code's sharing rule)
     files = [f for f in (ROOT / "campaigns/reproduction").rglob("*.yaml") if f.name != "claims.yaml"]
-    names = {load_campaign(f)[0].name for f in files + [ROOT / "campaigns/reference-case/paper.yaml"]}
+    files += [ROOT / "campaigns/reference-case" / f for f in ("paper.yaml", "paper-tclb-mapping.yaml")]
+    names = {load_campaign(f)[0].name for f in files}
     assert set(claims.campaigns()) <= names
-    assert {"reference", "width-no-clog", "width-clog", "width-star", "high-st", "adhesion",
+    assert {"reference", "reference-tclb", "width-no-clog", "width-clog", "width-star", "high-st", "adhesion",
             "arch-size-narrow", "arch-size-wide"} == {c.id for c in claims.claims}
 
 

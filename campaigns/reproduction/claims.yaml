@@ -2,7 +2,9 @@
 # Each claim: the campaigns it reads (campaign names; local/ ones are reduced), its statistic, its
 # pass rules (all must hold; rule kinds in clogcampaign/claims.py) and where it is in the paper.
 # reference-case-paper is the reference-case study's paper-tier campaign
-# (campaigns/reference-case/paper.yaml, records/reference-case-paper): claim 1's scene exactly.
+# (campaigns/reference-case/paper.yaml, records/reference-case-paper): claim 1's scene exactly;
+# reference-case-paper-tclb-mapping the same scene with the paper's code's sharing rule
+# (campaigns/reference-case/paper-tclb-mapping.yaml), claim 1 read a second way.
 # Mechanical unless stated; mu 1. An arch-size rule (arch_n_in) asks that at least `share` of the
 # censused clogs have their arch size in the list: the paper shows typical arches (figure 14), not
 # every one, so a majority is the test.
@@ -12,6 +14,13 @@ claims:
     title: "Reference case clogs at low φ̄: w/d 1.8, St 0.105 (G 8 MPa/m)"
     paper: {source: "figures 9(c), 12, 22", value: "five trials at φ̄ 0.07 arrest; φ̄5 below 0.07"}
     campaigns: [reproduction-reference, reproduction-reference-local, reference-case-paper]
+    statistic: P
+    rules:
+      - {at_least: 6, of: 10, at: {w_d: 1.8, phi: 0.07}}
+  - id: reference-tclb
+    title: "Reference case with the paper's code's PSM sharing rule (scene.mapping tclb)"
+    paper: {source: "figures 9(c), 12, 22; the rule of the paper's LBM code, docs/design.md §8 item 12", value: "five trials at φ̄ 0.07 arrest; φ̄5 below 0.07"}
+    campaigns: [reference-case-paper-tclb-mapping]
     statistic: P
     rules:
       - {at_least: 6, of: 10, at: {w_d: 1.8, phi: 0.07}}
