@@ -232,6 +232,37 @@ def arch_rows(records: list[dict]) -> list[str]:
     return L
 
 
+def glance_rows(study: Study, ds_of) -> list[str]:
+    """The page's summary table: every section's P per point and φ̄ in one place (the numbers of
+    the sections' own tables), so a reader sees the paper tier and the ablations side by side."""
+    L = ["## At a glance", "",
+         "Every section below in one row per point and φ̄: P = clogged / done with its Wilson 95 % "
+         "interval, and D̄ at each clog. The differences each ablation makes, with their intervals "
+         "and tests, are in *Ablations and comparisons*.", "",
+         "| section | point | lattice geometry | φ̄ | clogged / done | P | Wilson 95 % | D̄ at clog |",
+         "|---|---|---|---|---|---|---|---|"]
+    for sec in study.sections:
+        ds = ds_of(sec.store)
+        if ds is None:
+            L.append(f"| {sec.title} | – | – | – | no data yet | | | |")
+            continue
+        for p in _points(ds):
+            sub = _subset(ds, p)
+            for c in cells_of(sub):
+                if not c.done:
+                    if c.failed:
+                        L.append(f"| {sec.title} | {', '.join(f'{k} {v:g}' for k, v in p.items())} | "
+                                 f"{lattice_geometry(sub) or 'not recorded'} | {c.phi:g} | "
+                                 f"0 / 0 ({c.failed} failed) | | | |")
+                    continue
+                lo, hi = c.wilson()
+                L.append(f"| {sec.title} | {', '.join(f'{k} {v:g}' for k, v in p.items())} | "
+                         f"{lattice_geometry(sub) or 'not recorded'} | {c.phi:g} | {c.clogged} / {c.done} | "
+                         f"{_fmt(c.p)} | [{_fmt(lo)}, {_fmt(hi)}] | "
+                         f"{', '.join(f'{x:.0f}' for x in c.d_clog) or '–'} |")
+    return L + [""]
+
+
 def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources: list[str]) -> str:
     now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     figdir = doc.with_suffix("")
@@ -253,6 +284,7 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
             cache[store] = open_store(root, store)
         return cache[store]
 
+    L += glance_rows(study, ds_of)
     for sec in study.sections:
         L += [f"## {sec.title}", "", f"Store `{sec.store}`."]
         if sec.note:

@@ -66,6 +66,13 @@ def test_page_counts_each_point_and_compares_on_the_same_phi(tmp_path):
     b = int(ds["clogged"].sel(w_d=1.7, phi=0.14).sum())
     assert f"| w/d 1.7 vs 1.8 | 0.14 | {a}/6 | {b}/6 | {(b - a) / 6:+.2f} |" in text
     assert "| missing store | – | no data yet |" in text
+    # the summary table at the top: the same counts, one row per section, point and φ̄
+    glance = text.split("## At a glance")[1].split("\n## ")[0]
+    for w in (1.8, 1.7):
+        for phi in (0.07, 0.14):
+            k = int(ds["clogged"].sel(w_d=w, phi=phi).sum())
+            assert f" | w_d {w:g} | not recorded | {phi:g} | {k} / 6 | " in glance
+    assert text.index("## At a glance") < text.index("Store `base`")
     assert "| dem_arch_paper_line_off0_mu1 | W_r 1.900 d, a 0.100 d, capture ±0.436 d | 1 | line | 10 | holds |" in text
     assert (doc.parent / "page" / "base-exits.png").is_file()
     assert (doc.parent / "page" / "base-velocity.png").is_file()
