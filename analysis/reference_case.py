@@ -170,6 +170,8 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
             ip = (np.asarray(s["arches_broke_in_place"]).ravel()[ok] if "arches_broke_in_place" in s
                   else np.full(int(ok.sum()), -1))
             life = np.asarray(s["arch_lifetime_D_median"], dtype=float).ravel()[ok]
+            d_end = np.asarray(s["D_end"], dtype=float).ravel()[ok]
+            rate = ", ".join(f"{10.0 * n / de:.1f}" if de > 0 else "–" for n, de in zip(f[ok], d_end))
             cover = (np.asarray(s["arch_span_cover_max"], dtype=float).ravel()[ok]
                      if "arch_span_cover_max" in s else np.full(int(ok.sum()), np.nan))
             if "arches_standing_formed" in s:
@@ -189,7 +191,7 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
                         f"{', '.join(str(int(x)) if x >= 0 else 'not recorded' for x in ip)} | "
                         f"{', '.join(_fmt(float(x)) for x in life)} | "
                         f"{', '.join(_fmt(float(x)) if np.isfinite(x) else 'not recorded' for x in cover)} | "
-                        f"{standing} |")
+                        f"{standing} | {rate} |")
     if not rows:
         return []
     return ["", "Arches during the trials (the arch timeline, every 0.25 d/⟨v⟩ and at the end: spanning sets of stationary "
@@ -201,8 +203,8 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
             "(within 1 d in z) covered at one observation, 1 for a wall of arches across the span, "
             "0.13 for one particle; *standing*: arches that stand through in-place breaks until a "
             "particle moves away, formed / failed (median lifetime of the failed, D̄)). Per trial:", "",
-            "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | broken in place | median lifetime (D̄) | span covered (max) | standing: formed / failed (median life) |",
-            "|---|---|---|---|---|---|---|---|---|---|"] + rows + ([
+            "| point | φ̄ | trials | arches formed | broken | broken at the Coulomb limit | broken in place | median lifetime (D̄) | span covered (max) | standing: formed / failed (median life) | formed per 10 D̄ (to the trial's end) |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"] + rows + ([
             "", f"Over the trials that record the break's mode: {tot_ip} of {tot_b} breaks were in place"
             + ("; those arches did not fail: their particles stayed put while the census lost them "
                "(a particle's speed above the stationary 1 % of ⟨v⟩ at the observation, or a contact "
