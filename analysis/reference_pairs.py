@@ -5,6 +5,7 @@ figure of each comparison's paired exit curves (:func:`paired_rows`, used by
 :mod:`analysis.reference_case`)."""
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -97,6 +98,17 @@ def _series_of(ds: xr.Dataset, select: dict, phi: float, seed: int):
     return x, y, bool(np.asarray(c["clogged"]).ravel()[i])
 
 
+def figure_slug(label: str, limit: int = 60) -> str:
+    """A file-name form of a comparison's label: lower-case words joined by "-"; a label longer
+    than ``limit`` is cut and given 8 hex digits of its SHA-1, so two labels that differ only
+    after the cut (the same comparison at two φ̄) do not share a figure."""
+    slug = "".join(ch if ch.isalnum() else "-" for ch in label.lower())
+    slug = "-".join(w for w in slug.split("-") if w)
+    if len(slug) <= limit:
+        return slug
+    return slug[:limit - 9].rstrip("-") + "-" + hashlib.sha1(label.encode()).hexdigest()[:8]
+
+
 def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
     """The comparisons trial by trial where baseline and variant ran the same seed (the ablations
     use ``seeds: point``): each pair's outcomes, and over the pairs done on both sides the exact
@@ -142,9 +154,7 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
                 pairs.append((key[1], _series_of(da, cmp.a.select, key[0], key[1]),
                               _series_of(db, cmp.b.select, key[0], key[1])))
         if pairs and figdir is not None:
-            slug = "".join(ch if ch.isalnum() else "-" for ch in cmp.label.lower()).strip("-")
-            slug = "-".join(w for w in slug.split("-") if w)[:60]
-            png = figdir / f"pair-{slug}.png"
+            png = figdir / f"pair-{figure_slug(cmp.label)}.png"
             plot_pairs(pairs, png, cmp.label)
             figs.append(f"![Paired exit curves: {cmp.label}]({figdir.name}/{png.name})")
         if both:

@@ -174,3 +174,14 @@ def test_paired_table_without_any_pair_says_so():
     """A study whose comparisons share no seed gets one line instead of an empty table."""
     study = rc.Study(title="t", sections=[], comparisons=[])
     assert rp.paired_rows(study, lambda s: None) == ["", "No comparison has a seed run on both sides yet."]
+
+
+def test_pair_figures_of_labels_alike_up_to_the_cut_do_not_collide():
+    """The same comparison at two φ̄ has labels that differ only at their ends: their figure
+    names must differ (a cut at 60 characters once made the second overwrite the first)."""
+    a = "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833)"
+    b = a + ", φ̄ 0.07"
+    sa, sb = rp.figure_slug(a), rp.figure_slug(b)
+    assert sa != sb and len(sa) <= 60 and len(sb) <= 60
+    assert sa.startswith("the-paper-s-code-s-psm-sharing-rule")
+    assert rp.figure_slug("w/d 1.7 vs 1.8") == "w-d-1-7-vs-1-8"      # short labels keep their name
