@@ -115,7 +115,8 @@ VIEWS = {"exits": ("ts_t", 1e3, "t (ms)", "ts_exits", 1.0, "cumulative exits"),
 
 
 def plot_series(ds: xr.Dataset, path: Path, title: str, view: str = "exits") -> None:
-    """One series per done trial, one panel per grid point, in one of :data:`VIEWS`."""
+    """One series per done trial (and per failed one, dashed grey, up to its failure), one panel
+    per grid point, in one of :data:`VIEWS`."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -130,6 +131,10 @@ def plot_series(ds: xr.Dataset, path: Path, title: str, view: str = "exits") -> 
         cl = np.asarray(sub["clogged"]).astype(bool).ravel()
         st = np.asarray(sub["status"]).astype(str).ravel()
         for i in range(x.shape[0]):
+            if st[i] == "failed":           # up to its failure: what led there, never an outcome
+                ax.plot(x[i] * xs, y[i] * ys, color="0.45", lw=1.0, ls="--",
+                        label="failed (numerical), up to the failure")
+                continue
             if st[i] != "done":
                 continue
             ax.plot(x[i] * xs, y[i] * ys, color="C3" if cl[i] else "C0", lw=1.2,
@@ -313,7 +318,7 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
         L += arch_timeline_rows(ds)
         png = figdir / f"{Path(sec.store).name}-exits.png"
         vpng = figdir / f"{Path(sec.store).name}-velocity.png"
-        if (np.asarray(ds["status"]).astype(str) == "done").any():
+        if np.isin(np.asarray(ds["status"]).astype(str), ("done", "failed")).any():
             plot_series(ds, png, sec.title, "exits")
             plot_series(ds, vpng, sec.title, "velocity")
             L += ["", f"![Exit counts against time, {sec.title}]({figdir.name}/{png.name})", "",
