@@ -47,6 +47,14 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
     "arch_span_cover_max": ("f8", math.nan, "1", "largest fraction of the span that the arches at "
                                                  "one place covered at one observation; NaN not "
                                                  "recorded"),
+    "rho_dev_max": ("f8", math.nan, "1", "largest |rho - 1| at a fluid node over the trial's "
+                                         "health series (lattice units); NaN not recorded"),
+    "mach_max": ("f8", math.nan, "1", "largest fluid lattice Mach number over the health series; "
+                                      "NaN not recorded"),
+    "overlap_max_d": ("f8", math.nan, "1", "largest particle-particle or particle-wall overlap "
+                                           "over the health series, in d; NaN not recorded"),
+    "particle_v_max": ("f8", math.nan, "m s-1", "largest particle speed over the trial (every "
+                                                "step); NaN not recorded"),
 }
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),
            "exits": ("ts_exits", "1", "cumulative particle exits"),

@@ -274,3 +274,37 @@ def test_inject_velocity_rest_starts_new_particles_at_rest_on_the_same_positions
     assert 0.1 < np.median(vf[:, 2]) / vm < 2.0
     with pytest.raises(ParameterError, match="inject_velocity"):
         Scene(**{**FLOW, "inject_velocity": "still"})
+
+
+def test_health_series_records_each_check_and_the_failing_one():
+    """The health series (solver.trial.run.HEALTH_COLUMNS) holds the full check's measured values
+    at each progress sample: within the checks' bars in a healthy trial, the last row equal to the
+    same functions applied to the final state when it was taken there, the record's scalars the
+    columns' maxima. In a forced blow-up its last row is the failing check (Mach above 0.3 at the
+    failure's time), after rows below the bar."""
+    from solver.trial import health
+    from solver.trial.run import HEALTH_COLUMNS
+    tr = Trial(Scene(**FLOW), 7)
+    r = tr.run()
+    assert r.status == "done"
+    h, rec = r.health, r.as_record()
+    assert tuple(h) == HEALTH_COLUMNS and len({len(v) for v in h.values()}) == 1
+    assert len(h["t"]) >= 2 and np.all(np.diff(h["t"]) > 0) and h["t"][-1] <= r.t_end
+    assert max(h["rho_dev_max"]) <= health.DENSITY_DEV_MAX and max(h["mach_max"]) <= health.MACH_MAX
+    assert max(h["overlap_max_d"]) <= health.OVERLAP_MAX_D and max(h["mass_drift"]) <= 1e-6
+    assert 0 < max(h["particle_v_max"]) < 1.0                 # m/s: particles move, slowly
+    for k in ("rho_dev_max", "mach_max", "overlap_max_d", "particle_v_max"):
+        assert rec[k] == max(h[k]) and rec["health"][k] == h[k]
+    if h["t"][-1] == tr.system.t_si:
+        rho, u = tr.system.fluid.fields()
+        assert h["rho_dev_max"][-1] == health.density_deviation_max(rho, tr.system.fluid.solid)
+        assert h["mach_max"][-1] == health.lattice_mach(u)
+
+    t = Trial(Scene(**FLOW), 1)
+    t.system.fluid.body_force = t.system.fluid.body_force * 30.0   # bypasses validation
+    r = t.run()
+    assert r.status == "failed" and "fluid lattice Mach" in r.failure_reason, r.failure_reason
+    h = r.health
+    assert h["t"][-1] == t.system.t_si and h["mach_max"][-1] > health.MACH_MAX
+    assert len(h["t"]) >= 2 and max(h["mach_max"][:-1]) <= health.MACH_MAX
+    assert r.as_record()["mach_max"] == h["mach_max"][-1]

@@ -64,14 +64,30 @@ def mach_problem(u_lu, limit: float = MACH_MAX) -> str | None:
     return None
 
 
-def density_problem(rho_lu, solid, limit: float = DENSITY_DEV_MAX) -> str | None:
-    """'local fluid density … outside 1 ± …' for the fluid node (``solid`` == 0) farthest from
-    ρ = 1 when that is more than ``limit`` away (or NaN), else None; lattice units."""
+def _density_deviation(rho_lu, solid) -> tuple[np.ndarray, np.ndarray, int]:
+    """(ρ, |ρ − 1| at fluid nodes (0 at solid ones), flat index of the largest, NaN first);
+    index −1 for an empty field."""
     rho = np.asarray(rho_lu, dtype=np.float64)
     dev = np.where(np.asarray(solid) == 0, np.abs(rho - 1.0), 0.0)
     if dev.size == 0:
+        return rho, dev, -1
+    return rho, dev, int(np.argmax(np.where(np.isnan(dev), np.inf, dev)))
+
+
+def density_deviation_max(rho_lu, solid) -> float:
+    """max over fluid nodes (``solid`` == 0) of |ρ − 1|, lattice units; NaN if any is NaN, 0 for
+    an empty field. The quantity :func:`density_problem` bounds, recorded in a trial's health
+    series so that a failure shows whether it ran away or spiked."""
+    _, dev, k = _density_deviation(rho_lu, solid)
+    return 0.0 if k < 0 else float(dev.flat[k])
+
+
+def density_problem(rho_lu, solid, limit: float = DENSITY_DEV_MAX) -> str | None:
+    """'local fluid density … outside 1 ± …' for the fluid node (``solid`` == 0) farthest from
+    ρ = 1 when that is more than ``limit`` away (or NaN), else None; lattice units."""
+    rho, dev, k = _density_deviation(rho_lu, solid)
+    if k < 0:
         return None
-    k = int(np.argmax(np.where(np.isnan(dev), np.inf, dev)))
     if not dev.flat[k] <= limit:
         node = tuple(int(i) for i in np.unravel_index(k, dev.shape))
         return (f"local fluid density {rho.flat[k]:.3g} at node {node} outside 1 ± {limit:g} "
@@ -125,7 +141,12 @@ def max_overlaps(pos, radius: float, h: float, x_lo: float, x_hi: float,
 def check_overlap(pos, radius: float, h: float, x_lo: float, x_hi: float, obstacles=None,
                   limit_d: float = OVERLAP_MAX_D) -> str | None:
     """Diagnosis when an overlap exceeds ``limit_d`` · d (d = 2R), else None."""
-    pp, (i, j), pw, k = max_overlaps(pos, radius, h, x_lo, x_hi, obstacles)
+    return overlap_problem(max_overlaps(pos, radius, h, x_lo, x_hi, obstacles), radius, limit_d)
+
+
+def overlap_problem(overlaps: tuple, radius: float, limit_d: float = OVERLAP_MAX_D) -> str | None:
+    """:func:`check_overlap`'s diagnosis from :func:`max_overlaps`' result."""
+    pp, (i, j), pw, k = overlaps
     d = 2 * radius
     if pp > limit_d * d:
         return f"particle overlap {100 * pp / d:.2f} % of d between particles {i} and {j} exceeds {100 * limit_d:g} %"

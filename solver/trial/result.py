@@ -6,6 +6,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+#: Health-series columns whose largest finite value over the trial is also a record scalar
+#: (docs/dataset.md); NaN when the series is empty (trials from before it) or holds no number
+HEALTH_MAXIMA = ("rho_dev_max", "mach_max", "overlap_max_d", "particle_v_max")
+
+
+def _finite_max(values) -> float:
+    a = np.asarray(values, dtype=np.float64)
+    a = a[np.isfinite(a)]
+    return float(a.max()) if a.size else float("nan")
+
 
 # ---------------------------------------------------------------------------------------------
 # result
@@ -40,6 +50,7 @@ class TrialResult:
     provenance: dict
     arch: dict = field(default_factory=dict)   # solver.trial.arch census at clog ({} otherwise)
     arches: dict = field(default_factory=dict)  # solver.trial.arch_track timeline summary
+    health: dict = field(default_factory=dict)  # solver.trial.run.HEALTH_COLUMNS → lists
 
     @property
     def outcome(self) -> str:
@@ -86,5 +97,8 @@ class TrialResult:
             "arch_standing_lifetime_D_median":
                 float(self.arches.get("standing_lifetime_D_median", float("nan"))) if self.arches
                 else float("nan"),
+            "health": {k: [float(x) for x in v] for k, v in self.health.items()},
         }
+        for k in HEALTH_MAXIMA:
+            rec[k] = _finite_max(self.health.get(k, ()))
         return rec

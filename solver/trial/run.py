@@ -77,6 +77,12 @@ SOLVER_VERSION = "solver.coupled/1"
 MAX_SERIES = 200
 PARTICLE_MACH_MAX = 0.3
 MASS_DRIFT_MAX = {"f64": 1e-6, "f32": 1e-3}   # relative; f32 populations accumulate round-off
+#: A trial's health series (docs/dataset.md): at each progress sample and at a failure, the full
+#: check's max |ρ − 1| over fluid nodes (lattice units), fluid lattice Mach number, largest
+#: particle–particle or particle–wall overlap (in d) and relative mass drift, and the largest
+#: particle speed (m/s) since the previous row
+HEALTH_COLUMNS = ("t", "rho_dev_max", "mach_max", "overlap_max_d", "mass_drift", "particle_v_max")
+HEALTH_TAIL = 10
 
 
 # ---------------------------------------------------------------------------------------------
@@ -171,6 +177,9 @@ class Trial:
         self.n_inject_calls = 0
         self.phi_after_sum = 0.0
         self.phi_samples = []
+        self.health: list[tuple] = []         # HEALTH_COLUMNS rows (checkpointed)
+        self.v_max_since = 0.0                # largest particle speed since the last health row
+        self.last_check: tuple | None = None  # the latest full check's (t, ρ dev, Ma, overlap, drift)
         self.arches = ArchTimeline(self.d, self.region.h)
         self.stop_reason = ""
         self.t_stop = math.nan                # time D̄ first reached stop_D
@@ -208,6 +217,8 @@ class Trial:
             raise _Failed(bad)
         if len(live):
             vmax = float(np.sqrt((s.velocity[live] ** 2).sum(1)).max())
+            if not vmax <= self.v_max_since:
+                self.v_max_since = vmax
             ma = vmax * (self.units.dt_si / self.units.dx_si) * math.sqrt(3.0)
             if not ma <= PARTICLE_MACH_MAX:
                 raise _Failed(f"particle lattice Mach number {ma:.3g} exceeds {PARTICLE_MACH_MAX:g} "
@@ -217,31 +228,50 @@ class Trial:
                 raise _Failed(f"a particle left the domain upstream (z = {zmin / self.d:.2f} d)")
 
     def _full_check(self):
+        """The full health checks; their measured values go to ``last_check`` first (read-only:
+        nothing here changes the state), so a failing check leaves its numbers in the record."""
         fl = self.system.fluid
         rho_lu, u_lu = fl.fields()
+        m = fl.total_mass()
+        if self.mass0 is None:
+            self.mass0 = m
+        drift = abs(m / self.mass0 - 1.0)
+        s, live = self._live()
+        overlaps = _health.max_overlaps(s.position[live], self.R, self.region.h, 0.0, self.x_hi,
+                                        self.obstacles_si)
+        self.last_check = (self.system.t_si, _health.density_deviation_max(rho_lu, fl.solid),
+                           _health.lattice_mach(u_lu), max(overlaps[0], overlaps[2]) / self.d,
+                           drift)
         bad = _health.check_finite(fluid_velocity=u_lu)
         if bad:
             raise _Failed(bad)
         bad = _health.mach_problem(u_lu) or _health.density_problem(rho_lu, fl.solid)
         if bad:
             raise _Failed("fluid " + bad)
-        m = fl.total_mass()
-        if self.mass0 is None:
-            self.mass0 = m
-        drift = abs(m / self.mass0 - 1.0)
         lim = MASS_DRIFT_MAX[self.scene.precision]
         if not drift <= lim:
             raise _Failed(f"fluid mass drift {drift:.3g} exceeds {lim:g} (mass is conserved by "
                           "the LBM and the PSM operator)")
-        s, live = self._live()
-        bad = _health.check_overlap(s.position[live], self.R, self.region.h, 0.0, self.x_hi,
-                                    self.obstacles_si)
+        bad = _health.overlap_problem(overlaps, self.R)
         if bad:
             raise _Failed(bad)
+
+    def _health_row(self, t: float) -> None:
+        """Append a HEALTH_COLUMNS row at time ``t``: the latest full check's values when it was
+        taken at ``t``, NaN otherwise (a failure the per-step checks caught), and the largest
+        particle speed since the previous row."""
+        if self.health and self.health[-1][0] == t:
+            return                                  # already recorded
+        c = self.last_check
+        fluid = c[1:] if c is not None and c[0] == t else (math.nan,) * 4
+        self.health.append((float(t),) + tuple(float(x) for x in fluid) + (self.v_max_since,))
+        self.v_max_since = 0.0
 
     def _sample(self, callback):
         p = self.progress
         p.sample()
+        if self.last_check is not None:
+            self._health_row(self.last_check[0])
         s, live = self._live()
         self.phi_samples.append(region_solid_fraction(s.position[live], self.R, self.region))
         self.last_sample_step = self.step_no
@@ -280,6 +310,8 @@ class Trial:
                 "step_no", "next_inject", "k_inject", "next_D", "last_sample_step", "n_injected",
                 "n_saturated", "n_inject_calls", "phi_after_sum", "t_stop")},
             "phi_samples": np.array(self.phi_samples, dtype=np.float64),
+            "health": np.array(self.health, dtype=np.float64).reshape(-1, len(HEALTH_COLUMNS)),
+            "v_max_since": self.v_max_since,
             "arches": self.arches.state_dict(),
             "wall_before": self.wall_before,
         }
@@ -294,6 +326,9 @@ class Trial:
         for k, v in d["counters"].items():
             setattr(self, k, v)
         self.phi_samples = [float(x) for x in d["phi_samples"]]
+        if "health" in d:           # a checkpoint from before the health series starts it empty
+            self.health = [tuple(float(x) for x in r) for r in d["health"]]
+            self.v_max_since = float(d["v_max_since"])
         if "arches" in d:           # a checkpoint from before the arch timeline starts it empty
             self.arches.load_state_dict(d["arches"])
         self.wall_before = float(d["wall_before"])
@@ -362,9 +397,11 @@ class Trial:
                         last_ck = time.perf_counter()
         except _Failed as e:
             status, reason = "failed", str(e)
+            self._health_row(self.system.t_si)      # the failing step's numbers
         except (ParameterError, FloatingPointError, ZeroDivisionError, ValueError) as e:
             # raised inside the numerics after the set-up was validated: the numbers broke
             status, reason = "failed", f"{type(e).__name__} during step {self.step_no}: {e}"
+            self._health_row(self.system.t_si)
         wall = self.wall_before + (time.perf_counter() - t_start)
         return self._result(status, reason, wall)
 
@@ -413,7 +450,16 @@ class Trial:
                         "psm_weighting": self.scene.psm_weighting,
                         "solid_operator": self.scene.solid_operator},
             arch=arch, arches=self.arches.summary(),
+            health=_health_series(self.health),
         )
+
+
+def _health_series(rows: list) -> dict:
+    """The health rows as lists per HEALTH_COLUMNS: thinned to MAX_SERIES over the trial, the
+    last HEALTH_TAIL rows (the approach to a failure) kept whole."""
+    if len(rows) > MAX_SERIES:
+        rows = _thin_list(rows[:-HEALTH_TAIL], MAX_SERIES - HEALTH_TAIL) + rows[-HEALTH_TAIL:]
+    return {k: [r[i] for r in rows] for i, k in enumerate(HEALTH_COLUMNS)}
 
 
 def _thin_list(v: list, n: int) -> list:
