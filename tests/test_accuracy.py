@@ -13,6 +13,7 @@ from solver.errors import ParameterError
 from solver.verification import accuracy as acc
 from solver.verification import coupled as C
 from solver.verification import lbm as V
+from solver.verification import sphere_array as S
 
 KEYS = {"case", "resolution", "collision", "tau", "precision", "error", "seconds_per_step",
         "projected_trial_seconds", "refused"}
@@ -39,7 +40,7 @@ def test_poiseuille_error_is_the_verification_value():
 
 def test_sphere_drag_error_is_the_verification_value_f32_close_to_f64():
     r = acc.sphere_drag_error(5, "trt", 1.5, "f64")
-    v = V.sphere_drag(0.125, 5, 1.5, "trt")
+    v = S.sphere_drag(0.125, 5, 1.5, "trt")
     assert r["error"] == pytest.approx(v.details["rel_error"], rel=1e-12)
     # f32 populations (stored as f − w) change K by round-off only: 1e-4 relative
     r32 = acc.sphere_drag_error(5, "trt", 1.5, "f32")

@@ -405,7 +405,7 @@ def test_zick_homsy_case_maps_its_sphere_with_the_production_mapping(monkeypatch
     """The Zick & Homsy verification checks the ε and B a trial uses: its sphere goes through
     the coupling's build_node_map and Coupler.scatter, not a verification-only copy."""
     from solver.coupling import mapping
-    from solver.verification import lbm as vlbm
+    from solver.verification import sphere_array as vlbm
     calls = []
     real = mapping.build_node_map
 
@@ -422,7 +422,7 @@ def test_zick_homsy_case_maps_its_sphere_with_the_production_mapping(monkeypatch
 def test_zick_homsy_fields_are_those_of_the_coupler():
     """The case's (ε, B, u_s) equal what Coupler.scatter writes for the same resting sphere, and
     B is the one weighting b_weight(min(Σε, 1), τ)."""
-    from solver.verification.lbm import mapped_sphere_fields, sphere_array_box
+    from solver.verification.sphere_array import mapped_sphere_fields, sphere_array_box
     L, a = sphere_array_box(0.216, 6)
     eps, B, us = mapped_sphere_fields(L, a, 0.8)
     grid = NodeGrid(L, L, L)

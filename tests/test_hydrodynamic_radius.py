@@ -18,7 +18,7 @@ from clogcampaign import hydro_radius as HT
 from clogcampaign.cli import main
 from solver.errors import ParameterError
 from solver.verification import hydrodynamic_radius as HR
-from solver.verification import lbm as V
+from solver.verification import sphere_array as S
 
 
 def _table():
@@ -53,7 +53,7 @@ def test_calibrated_zick_homsy_within_3_percent_at_d6():
     # nominal it is −25.9 %
     r = HR.zick_homsy_calibrated_quick()[0]
     assert r.tolerance == HR.CALIBRATED_TOL == 0.03
-    assert abs(r.value / V.ZICK_HOMSY_SC[0.125] - 1) <= 0.03, r
+    assert abs(r.value / S.ZICK_HOMSY_SC[0.125] - 1) <= 0.03, r
     assert r.details["a_mapped"] == pytest.approx(r.details["a"] + HR.calibrated_offset(6))
 
 
@@ -195,7 +195,7 @@ def test_calibrated_zick_homsy_every_c(d):
     spread = recs[-1]
     assert spread.report_only and "best single" in spread.note
     assert spread.details["predicted_worst_rel_error_at_best"] <= 0.03, spread.note
-    by_c = dict(zip(sorted(V.ZICK_HOMSY_SC), recs[:-1]))
+    by_c = dict(zip(sorted(S.ZICK_HOMSY_SC), recs[:-1]))
     errs = {c: round(r.details["rel_error"], 4) for c, r in by_c.items()}
     assert all(by_c[c].passed for c in (0.027, 0.064, 0.125)), errs
     if not by_c[0.216].passed:

@@ -1,9 +1,10 @@
-"""LBM verification cases (solver/verification/lbm.py). Each test states its tolerance and asserts against the analytic or
+"""LBM verification cases (solver/verification/lbm.py and sphere_array.py). Each test states its tolerance and asserts against the analytic or
 Zick & Homsy (1982) reference. Fine resolutions are marked slow."""
 import numpy as np
 import pytest
 
 from solver.verification import lbm as V
+from solver.verification import sphere_array as S
 from solver.verification.registry import cases
 
 
@@ -59,7 +60,7 @@ def test_moving_sphere_no_spikes():
 def test_sphere_drag_force_balance_and_steady():
     # tolerances: at steady state the PSM force on the sphere equals the force the (1 − B)-weighted
     # forcing injects, G Σ(1 − B), to 1e-6 relative; U changes < 1e-5 over the last 10 % of steps
-    r = V.sphere_drag(0.125, 6)
+    r = S.sphere_drag(0.125, 6)
     assert abs(r.details["force_balance"]) <= 1e-6, r
     assert abs(r.details["steady_change"]) <= 1e-5, r
     # the definitions of F and U move K by a few per cent, not by the deficit
@@ -73,7 +74,7 @@ _D10 = {}
 def _nominal_d10(c):
     """The registered nominal record at d/δx 10 (computed once per test session)."""
     if c not in _D10:
-        _D10[c] = V._nominal(c, 10)
+        _D10[c] = S._nominal(c, 10)
     return _D10[c]
 
 
@@ -88,8 +89,8 @@ def test_nominal_method_within_20_percent_at_d10_recorded_as_method_error(c):
     # the paper's method; its Zick & Homsy error must be within 20 % and is reported as the
     # method's error (measured −6.4 % at c = 0.027 to −18 % at 0.216)
     r = _nominal_d10(c)
-    assert r.tolerance == V.METHOD_TOL == 0.20
-    assert abs(r.value / V.ZICK_HOMSY_SC[c] - 1) <= 0.20, r
+    assert r.tolerance == S.METHOD_TOL == 0.20
+    assert abs(r.value / S.ZICK_HOMSY_SC[c] - 1) <= 0.20, r
     assert r.passed and not r.report_only
     assert r.note.startswith("method error ") and f"{100 * r.details['rel_error']:+.1f} %" in r.note
 
@@ -97,12 +98,12 @@ def test_nominal_method_within_20_percent_at_d10_recorded_as_method_error(c):
 @pytest.mark.parametrize("c", _FAST_C + _SLOW_C)
 def test_regression_nominal_method_error_moves_less_than_1_point(c):
     """Regression test: the nominal method's Zick & Homsy error at d/δx 10 is pinned
-    (V.NOMINAL_ERROR_D10); a change that moves it by more than 1 percentage point fails here and
+    (S.NOMINAL_ERROR_D10); a change that moves it by more than 1 percentage point fails here and
     must say why (the paper tier keeps the paper's method)."""
     r = _nominal_d10(c)
-    pinned = V.NOMINAL_ERROR_D10[c]
+    pinned = S.NOMINAL_ERROR_D10[c]
     assert pinned is not None
-    assert abs(r.details["rel_error"] - pinned) <= V.REGRESSION_SHIFT == 0.01, (r.details["rel_error"], pinned)
+    assert abs(r.details["rel_error"] - pinned) <= S.REGRESSION_SHIFT == 0.01, (r.details["rel_error"], pinned)
     assert r.details["shift_from_recorded"] == pytest.approx(r.details["rel_error"] - pinned)
 
 
@@ -122,7 +123,7 @@ def test_poiseuille_ridged_cell_runs():
 def test_zick_homsy_converges_at_order_at_least_1_5():
     # the decision: observed order of the nominal K error ≥ 1.5 over d/δx 6–20 (a
     # resolution-independent error, i.e. a bug, would give ≈ 0), and the error falls monotonically
-    r = V.zick_homsy_convergence(0.125, (6, 8, 10, 12, 14, 16, 20))
+    r = S.zick_homsy_convergence(0.125, (6, 8, 10, 12, 14, 16, 20))
     errs = np.abs(r.details["rel_errors"])
     assert np.all(np.diff(errs) < 0), r
     assert r.value >= 1.5 and r.passed, r

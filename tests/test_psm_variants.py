@@ -235,7 +235,7 @@ def test_regression_sphere_drag_d6(variant):
     """Regression test: the Zick & Homsy error of the default (B2 + NEBB) and of B1 + SC3 at
     d/δx 6, c = 0.125, pinned to 1e-5 (a change of the default's arithmetic, or of the variants'
     plumbing, moves it)."""
-    from solver.verification.lbm import sphere_drag
+    from solver.verification.sphere_array import sphere_drag
     w, o = variant
     rec = sphere_drag(0.125, 6, 1.0, "bgk", weighting=w, solid_operator=o)
     assert abs(rec.details["rel_error"] - PINNED_D6[variant]) < PIN_TOL, rec.details["rel_error"]

@@ -7,7 +7,7 @@ particle cases also take ``radius_offset_lu``, ΔR in δx: the calibrated hydrod
 ``reference``, ``tolerance``, ``passed`` and scalar ``details``. Each calls the existing
 verification function (nothing is re-implemented here):
 
-* :func:`sphere_drag_error` — :func:`solver.verification.lbm.sphere_drag` (simple cubic array at
+* :func:`sphere_drag_error` — :func:`solver.verification.sphere_array.sphere_drag` (simple cubic array at
   c = 0.125 vs Zick & Homsy): error = K/K_ZH − 1 (relative).
 * :func:`poiseuille_error` — :func:`solver.verification.lbm.poiseuille`, channel width
   w = round(1.8 d/δx) nodes (the test cell's w/d = 1.8): error = ⟨u⟩/(G w²/12ρν) − 1 (relative).
@@ -105,11 +105,11 @@ def _result(error, units, rec, t0, **details) -> dict:
 # ---------------------------------------------------------------------------------------------
 def sphere_drag_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
                       precision: str = "f64", c: float = 0.125, radius_offset_lu: float = 0.0) -> dict:
-    """Zick & Homsy sphere-array drag at solid fraction ``c`` (:func:`solver.verification.lbm.sphere_drag`, full size):
+    """Zick & Homsy sphere-array drag at solid fraction ``c`` (:func:`solver.verification.sphere_array.sphere_drag`, full size):
     error = K/K_ZH − 1 (relative, signed; the verification tolerance is 5 %). The steady-state
     criterion is 1e-7 relative per 100 steps for f64, 1e-6 for f32 (whose round-off keeps U from
     settling further; K changes by < 1e-5 between the two)."""
-    from .lbm import sphere_drag
+    from .sphere_array import sphere_drag
     _check(resolution, collision, tau, precision)
     t0 = time.perf_counter()
     rec = sphere_drag(c, int(resolution), tau, collision, dtype=_DTYPES[precision],

@@ -2,13 +2,13 @@
 
 The PSM sphere (B2 weighting, NEBB solid operator, linear ε) acts hydrodynamically smaller than
 the radius it is mapped with, by δ ≈ 0.02 + 0.81/a δx at BGK τ = 1 and more at larger τ
-(:func:`solver.verification.lbm.sphere_drag`). That is the method's error, kept by the ``paper``
+(:func:`solver.verification.sphere_array.sphere_drag`). That is the method's error, kept by the ``paper``
 tier. The ``calibrated`` option maps each particle into the lattice with R + ΔR instead, ΔR chosen
 so that the lattice sphere's hydrodynamic radius is R; contacts, DLVO, injection, φ̄ and D̄ keep R.
 
 ΔR per configuration (d/δx, collision, τ) comes from a dilute simple cubic array (Zick & Homsy
 1982 at c = 0.027, whose K(c) the Sangani–Acrivos/Hasimoto series inverts for the radius,
-:func:`solver.verification.lbm.hydrodynamic_radius`): the root of a_h(a + ΔR) = a, by secant
+:func:`solver.verification.sphere_array.hydrodynamic_radius`): the root of a_h(a + ΔR) = a, by secant
 steps from ΔR = a − a_h of the nominal sphere. One run is not enough because the deficit itself
 falls with the mapped radius (∂δ/∂a ≈ −0.81/a²: at d/δx 6 and 8 the one-run value overshoots by
 ≈ 0.02 δx, ≈ 2–3 % in K at c = 0.125); each further run starts from the previous one's steady
@@ -28,7 +28,7 @@ import numpy as np
 
 from solver.errors import ParameterError
 from . import accuracy as _acc
-from .lbm import ZICK_HOMSY_SC, sphere_array_fluid, sphere_drag
+from .sphere_array import ZICK_HOMSY_SC, sphere_array_fluid, sphere_drag
 from .registry import Record, register
 
 #: solid fraction of the calibration array (the most dilute Zick & Homsy value)
@@ -148,10 +148,10 @@ def zick_homsy_calibrated(resolution: int, cs=None, collision: str = "bgk", tau:
 def _best_single_offset(cs, a, needed):
     """The single ΔR minimising the worst |K/K_ZH − 1| over c, predicted linearly: a sphere whose
     hydrodynamic radius is off by Δa gives K/K_ZH − 1 ≈ S_c Δa/a with S_c = 1 + 3 dlnK/dlnc
-    (K(c_h) a_h/a, :func:`solver.verification.lbm.hydrodynamic_radius`; dlnK/dlnc from the
+    (K(c_h) a_h/a, :func:`solver.verification.sphere_array.hydrodynamic_radius`; dlnK/dlnc from the
     Sangani–Acrivos series), and at ΔR = x the radius is off by x − need_c. Returns (ΔR,
     predicted worst |error|) from a scan at 1e-4 δx."""
-    from .lbm import _k_series_sc
+    from .sphere_array import _k_series_sc
     cs = np.asarray(cs, float)
     h = 1e-4
     dlnk = np.array([(np.log(_k_series_sc(c * (1 + h))) - np.log(_k_series_sc(c * (1 - h)))) / (2 * h)

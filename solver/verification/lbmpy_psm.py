@@ -1,7 +1,7 @@
 """Cross-check of the PSM sphere drag against lbmpy's PSM, an implementation written elsewhere
 (lbmpy ≥ 1.3, ``pip install '.[bench]'``; the case reports itself skipped without it).
 
-Both codes run the same problem of :func:`solver.verification.lbm.sphere_drag`: a simple cubic
+Both codes run the same problem of :func:`solver.verification.sphere_array.sphere_drag`: a simple cubic
 array (one sphere in a periodic L³ box) driven by a body force G ẑ on the fluid, D3Q19, BGK
 τ = 1, Guo forcing, Noble & Torczynski's PSM with B2 weighting B = ε(τ − ½)/((1 − ε) + τ − ½) and
 the non-equilibrium bounce-back solid operator (lbmpy ``PSMConfig(solid_collision=1)``), the same
@@ -20,7 +20,8 @@ import time
 
 import numpy as np
 
-from .lbm import ZICK_HOMSY_SC, _run_to_steady, hydrodynamic_radius, sphere_array_box, sphere_drag
+from .sphere_array import ZICK_HOMSY_SC, hydrodynamic_radius, sphere_array_box, sphere_drag
+from .steady import run_to_steady
 from .registry import Record, register
 from solver.lbm.psm import sphere_fields
 from solver.lbm.lattice import viscosity_from_tau
@@ -88,7 +89,7 @@ class _LbmpyBox:
 def lbmpy_sphere_drag(c: float, resolution: float, tau: float = 1.0, rtol_steady: float = 1e-7,
                       max_steps: int = 400_000) -> dict:
     """K of the simple cubic array at ``c`` computed by lbmpy (module docstring), with the
-    definitions of :func:`solver.verification.lbm.sphere_drag`. Returns {"K", "rel_error" (vs
+    definitions of :func:`solver.verification.sphere_array.sphere_drag`. Returns {"K", "rel_error" (vs
     Zick & Homsy), "a_hydrodynamic", "radius_deficit", "steps", "L", "a", "codegen_s", "run_s"}."""
     L, a = sphere_array_box(c, resolution)
     eps, B, us = sphere_fields((L, L, L), [(L / 2, L / 2, L / 2)], a, tau)
@@ -97,7 +98,7 @@ def lbmpy_sphere_drag(c: float, resolution: float, tau: float = 1.0, rtol_steady
     box = _LbmpyBox(L, tau, G, B, us)
     t1 = time.perf_counter()
     w = 1.0 - eps
-    U = _run_to_steady(box, lambda: float((w * box.fields()[1][2]).mean()), chunk=100,
+    U = run_to_steady(box, lambda: float((w * box.fields()[1][2]).mean()), chunk=100,
                        rtol=rtol_steady, max_steps=max_steps)
     rho, _ = box.fields()
     mu = viscosity_from_tau(tau) * float(rho.mean())

@@ -1,5 +1,5 @@
 """The PSM weighting and solid-operator variants side by side: the Zick & Homsy sphere-array drag
-(:func:`solver.verification.lbm.sphere_drag`, full size, linear ε) at d/δx 6, 8, 10, BGK τ 1, for
+(:func:`solver.verification.sphere_array.sphere_drag`, full size, linear ε) at d/δx 6, 8, 10, BGK τ 1, for
 the weightings B2 (Noble & Torczynski 1998, the paper's) and B1 (B = ε) and the solid operators
 NEBB (the paper's) and SC3 (Owen et al. 2011: the solid velocity in both equilibria), over the
 tabulated solid fractions c 0.027–0.216, and whether each survives a small-box coupled trial
@@ -26,7 +26,7 @@ COLLISION = "bgk"
 def variant_drag(resolution: int, weighting: str, solid_operator: str, c: float) -> dict:
     """One sphere-array drag run of a variant: {"resolution", "weighting", "solid_operator", "c",
     "error" (K/K_ZH − 1), "K", "K_ZH", "steps", "force_balance", "u_solid_over_U", "wall_s"}."""
-    from .lbm import sphere_drag
+    from .sphere_array import sphere_drag
     if weighting not in WEIGHTINGS:
         raise ParameterError("psm_weighting", f"must be one of {', '.join(WEIGHTINGS)}, got {weighting!r}")
     if solid_operator not in SOLID_OPERATORS:
