@@ -195,3 +195,23 @@ def test_zero_surface_potential_is_allowed_by_campaign_and_solver():
     """ψ = 0 (no double-layer repulsion) is one value both accept: the solver's check is ψ ≥ 0."""
     spec = parse_campaign(case(extra_top="scene: {dlvo: {psi: 0}}\n"))
     assert spec.scene.dlvo.psi == 0.0
+
+
+def test_clog_window_reaches_the_scene_and_the_identity_only_off_its_default():
+    """scene.clog_window_d (the clog criterion's window, d/⟨v⟩) builds the Scene's field; at its
+    default 20 it stays out of the trial identity (stored campaigns keep their identities and
+    seeds), set to 120 it enters it; 0 is refused naming the field."""
+    from clogcampaign.expand import points, scene_identity, trials
+    from clogcampaign.models.lbm_dem import build_scene
+    base = parse_campaign(LBM_BASE)
+    longer = parse_campaign(LBM_BASE.replace("model: lbm-dem\n",
+                                             "model: lbm-dem\nscene: {clog_window_d: 120}\n"))
+    assert "clog_window_d" not in scene_identity(base)
+    assert scene_identity(longer)["clog_window_d"] == 120.0
+    (pt,) = points(longer)
+    assert build_scene(longer, pt.params).clog_window_d == 120.0
+    assert build_scene(base, points(base)[0].params).clog_window_d == 20.0
+    a, b = trials(base), trials(longer)
+    assert [t.trial_id for t in a] != [t.trial_id for t in b]
+    with pytest.raises(CampaignError, match="scene.clog_window_d"):
+        parse_campaign(LBM_BASE.replace("model: lbm-dem\n", "model: lbm-dem\nscene: {clog_window_d: 0}\n"))

@@ -81,6 +81,14 @@ sections:
     store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07
     note: >
       scene.mapping tclb at φ̄ 0.07, paired trial by trial with the section above.
+  - title: "Diagnostic: the paper's code's sharing rule at φ̄ 0.07 with a clog window of 120 d/⟨v⟩ (screening, snapped w/d 1.833)"
+    store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07-window120
+    note: >
+      The section above's trials on the same seeds, the clog window six times the default: each
+      follows its pair up to the stall its pair was classed clogged at, then keeps stepping. Does
+      the stall hold for six windows (P here against P above), and does the fluid stay healthy
+      in a long-standing deposit under this rule? The paper-tier trial of this rule failed at
+      ρ 1.8 inside its deposit after about 100 d/⟨v⟩ of slowed flow.
   - title: "Ablation: injected particles start at rest (screening, snapped w/d 1.833), φ̄ 0.14"
     store: records/reference-case-ablation-snapped-inject-at-rest
     note: >
@@ -129,6 +137,9 @@ comparisons:
   - label: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-screening-phi0.07}
     b: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07}
+  - label: "clog window 120 vs 20 d/⟨v⟩, the paper's code's sharing rule (screening, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07}
+    b: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07-window120}
   - label: "injected at rest vs at the local fluid velocity (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-snapped-inject-at-rest}

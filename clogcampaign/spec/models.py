@@ -107,6 +107,10 @@ class SceneSpec(_Strict):
         "ε share) or tclb (the paper's own code's rule: every particle within R + √3 of a node "
         "takes part, plain mean velocity, each gets the node's whole force; an ablation, cpu "
         "backend only)"))
+    clog_window_d: float = Field(_Scene.clog_window_d, gt=0, description=(
+        "the clog criterion's window, in d/<v>: clogged after that long with no exit and the "
+        "moving front advancing < 1 d (solver.trial.progress; the paper gives no window). A "
+        "longer window is a diagnostic of how long a stall holds"))
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 

@@ -22,9 +22,9 @@ def _flat(d: dict, prefix: str = "") -> dict:
 
 #: scene keys whose default is the project's choice because the paper does not give the value
 #: (docs/design.md §3: the ridges' streamwise length and profile; §8: the pressure-gradient force
-#: on particles and the injected particles' velocity); a difference there reads "project default", not "paper"
+#: on particles and the injected particles' velocity; §5: the clog criterion's window); a difference there reads "project default", not "paper"
 NOT_GIVEN_BY_PAPER = frozenset({"ridge.length_d", "ridge.profile", "pressure_force",
-                                "inject_velocity"})
+                                "inject_velocity", "clog_window_d"})
 
 
 def scene_differences(scene: SceneSpec) -> list[str]:

@@ -262,6 +262,7 @@ class Scene:
             pressure_force=bool(getattr(s, "pressure_force", cls.pressure_force)),
             mapping=str(getattr(s, "mapping", cls.mapping)),
             inject_velocity=str(getattr(s, "inject_velocity", cls.inject_velocity)),
+            clog_window_d=float(getattr(s, "clog_window_d", cls.clog_window_d)),
             dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
             restitution=float(s.dem.restitution))
