@@ -59,11 +59,35 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),
            "exits": ("ts_exits", "1", "cumulative particle exits"),
            "v": ("ts_v", "m s-1", "mean velocity of moving particles")}
+#: the trial record's health series (solver.trial.run.HEALTH_COLUMNS), on dimension health_sample
+_HEALTH = {"t": ("hs_t", "s", "time of the health check"),
+           "rho_dev_max": ("hs_rho_dev_max", "1", "largest |rho - 1| at a fluid node (lattice units)"),
+           "mach_max": ("hs_mach_max", "1", "fluid lattice Mach number"),
+           "overlap_max_d": ("hs_overlap_max_d", "1", "largest particle overlap, in d"),
+           "mass_drift": ("hs_mass_drift", "1", "relative fluid mass drift"),
+           "particle_v_max": ("hs_particle_v_max", "m s-1",
+                              "largest particle speed since the previous row")}
 
 
 #: Measured error budget and cost per tier, written from ``clog bench accuracy`` (issue 7).
 BUDGET_PATH = Path(__file__).with_name("data") / "fidelity_budget.json"
 NOT_MEASURED = "not measured"
+
+
+def _series_vars(rows: dict, columns: dict, shape: tuple, dims: list) -> dict:
+    """Per-trial series {index: {key: list}} as variables {name: (dims, array, attrs)} on a last
+    dimension as long as the longest, NaN-padded; none when no trial has one."""
+    n = max((len(v) for ser in rows.values() for v in ser.values()), default=0)
+    out = {}
+    if not n:
+        return out
+    for key, (var, units, ln) in columns.items():
+        arr = np.full(shape + (n,), np.nan)
+        for ix, ser in rows.items():
+            v = np.asarray(ser.get(key, []), dtype=float)
+            arr[ix + (slice(0, len(v)),)] = v
+        out[var] = (dims, arr, {"long_name": ln, "units": units})
+    return out
 
 
 def load_budget(path: Path | None = None) -> dict | None:
@@ -185,7 +209,7 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
     seeds = np.zeros(shape, dtype=np.uint64)
     scal = {k: np.full(shape, fill, dtype=dt) for k, (dt, fill, _, _) in _SCALARS.items()}
     series_rows: dict = {}
-    max_len = 0
+    health_rows: dict = {}
     ids = lay["ids"]
     for tid, ix in ids.items():
         tid_arr[ix] = tid
@@ -202,10 +226,10 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
             v = rec.get(k)
             if v is not None and not (isinstance(v, float) and math.isnan(v)):
                 scal[k][ix] = v
-        ser = rec.get("series")
-        if ser:
-            series_rows[ix] = ser
-            max_len = max(max_len, max(len(v) for v in ser.values()))
+        if rec.get("series"):
+            series_rows[ix] = rec["series"]
+        if rec.get("health") and rec["health"].get("t"):
+            health_rows[ix] = rec["health"]
 
     full_dims = names + ["trial"]
     data_vars = {
@@ -222,13 +246,8 @@ def build_dataset(spec: CampaignSpec, text: str, store: Store) -> xr.Dataset:
     }
     for k, (_, _, units, ln) in _SCALARS.items():
         data_vars[k] = (full_dims, scal[k], {"long_name": ln, "units": units})
-    if max_len:
-        for key, (var, units, ln) in _SERIES.items():
-            arr = np.full(shape + (max_len,), np.nan)
-            for ix, ser in series_rows.items():
-                v = np.asarray(ser.get(key, []), dtype=float)
-                arr[ix + (slice(0, len(v)),)] = v
-            data_vars[var] = (full_dims + ["sample"], arr, {"long_name": ln, "units": units})
+    data_vars.update(_series_vars(series_rows, _SERIES, shape, full_dims + ["sample"]))
+    data_vars.update(_series_vars(health_rows, _HEALTH, shape, full_dims + ["health_sample"]))
 
     # derived parameters of each grid point (dims = grid dims only)
     derived_rows = {p.index: model.derive(spec, p.params) for p in pts}

@@ -247,3 +247,31 @@ def test_retry_failed_reruns_a_failed_trial_and_keeps_its_failed_record(tmp_path
     assert {p.name: p.stat().st_mtime_ns for p in store.trials_dir.glob("*.json")
             if p.stem != t.trial_id} == others
     assert "ran 1" in r.stdout + r.stderr
+
+
+def test_health_series_of_records_become_dataset_variables(tmp_path):
+    """A record's health series (solver.trial.run.HEALTH_COLUMNS) is collected as hs_* on
+    dimension health_sample, NaN-padded to the longest, with its maxima as scalars; records
+    without one (the synthetic model's, trials from before it) leave NaN."""
+    from clogcampaign.collect import build_dataset
+    text = ("name: hs\nseed: 4\ntrials: 2\nmodel: synthetic-logistic\n"
+            "synthetic: {phi50: 0.12, width: 0.03}\ngrid: {phi: [0.1]}\n")
+    camp = write_campaign(tmp_path, name="hs", text=text)
+    spec, text = load_campaign(camp)
+    st = Store(tmp_path / "s")
+    st.create(text, "new")
+    run_campaign(spec, text, st, progress=False)
+    t0 = expand_trials(spec)[0]
+    health = {"t": [0.1, 0.2, 0.25], "rho_dev_max": [0.01, 0.3, 1.2], "mach_max": [0.01, 0.02, 0.05],
+              "overlap_max_d": [0.0, 0.01, 0.02], "mass_drift": [0.0, 1e-9, 2e-9],
+              "particle_v_max": [0.05, 0.06, 0.4]}
+    st.write_record(t0.trial_id, dict(st.read_record(t0.trial_id), health=health,
+                                      rho_dev_max=1.2, particle_v_max=0.4))
+    ds = build_dataset(spec, text, st)
+    hs = ds["hs_rho_dev_max"].isel(phi=0)
+    assert hs.dims == ("trial", "health_sample") and hs.shape == (2, 3)
+    assert hs.sel(trial=t0.trial).values.tolist() == [0.01, 0.3, 1.2]
+    assert np.isnan(hs.sel(trial=1 - t0.trial).values).all()
+    assert ds["hs_t"].attrs["units"] == "s" and ds["hs_particle_v_max"].attrs["units"] == "m s-1"
+    assert float(ds["rho_dev_max"].isel(phi=0).sel(trial=t0.trial)) == 1.2
+    assert np.isnan(float(ds["mach_max"].isel(phi=0).sel(trial=t0.trial)))
