@@ -185,3 +185,31 @@ def test_pair_figures_of_labels_alike_up_to_the_cut_do_not_collide():
     assert sa != sb and len(sa) <= 60 and len(sb) <= 60
     assert sa.startswith("the-paper-s-code-s-psm-sharing-rule")
     assert rp.figure_slug("w/d 1.7 vs 1.8") == "w-d-1-7-vs-1-8"      # short labels keep their name
+
+
+def test_health_series_get_a_figure_only_where_recorded(tmp_path):
+    """A store whose trials carry a health series (hs_*) gets the max |ρ − 1| figure, on a log
+    axis, the failed trial drawn too; a store without one (the synthetic model) does not."""
+    import xarray as xr
+    _store(tmp_path, "base", 0.10)
+    (tmp_path / "study.yaml").write_text(STUDY)
+    doc = tmp_path / "out" / "page.md"
+    doc.parent.mkdir()
+    assert rc.main([str(tmp_path / "study.yaml"), "--root", str(tmp_path), "--doc", str(doc)]) == 0
+    assert "-health.png" not in doc.read_text()
+    f = tmp_path / "base" / "dataset.nc"
+    with xr.open_dataset(f) as ds:
+        ds = ds.load()
+    assert not rc.has_health(ds)
+    shape = ds["clogged"].shape + (3,)
+    dims = ds["clogged"].dims + ("health_sample",)
+    ds["hs_t"] = (dims, np.broadcast_to([1e-3, 2e-3, 3e-3], shape).copy())
+    dev = np.full(shape, np.nan)
+    dev[0, 0, 0] = [1e-3, 1e-2, 1.8]
+    ds["hs_rho_dev_max"] = (dims, dev)
+    ds["status"].values[0, 0, 0] = "failed"
+    ds.to_netcdf(f)
+    assert rc.has_health(ds)
+    assert rc.main([str(tmp_path / "study.yaml"), "--root", str(tmp_path), "--doc", str(doc)]) == 0
+    assert "(page/base-health.png)" in doc.read_text()
+    assert (doc.parent / "page" / "base-health.png").stat().st_size > 0
