@@ -280,6 +280,54 @@ def glance_rows(study: Study, ds_of) -> list[str]:
     return L + [""]
 
 
+def comparison_results(study: Study, ds_of) -> list[tuple]:
+    """(comparison, φ̄, baseline cell, variant cell, analysis.tiers comparison) per comparison of
+    the study and φ̄ both sides ran; cells None when a side has no data, the comparison None
+    when a side has no done trial."""
+    out = []
+    for cmp in study.comparisons:
+        da, db = ds_of(cmp.a.store), ds_of(cmp.b.store)
+        if da is None or db is None:
+            out.append((cmp, None, None, None, None))
+            continue
+        ca = {c.phi: c for c in point_cells(da, cmp.a.select)}
+        cb = {c.phi: c for c in point_cells(db, cmp.b.select)}
+        for phi in sorted(set(ca) & set(cb)):
+            a, b = ca[phi], cb[phi]
+            out.append((cmp, phi, a, b, compare(a, b) if a.done and b.done else None))
+    return out
+
+
+def moves_p_rows(study: Study, ds_of) -> list[str]:
+    """What the comparisons say so far, computed: those whose Newcombe 95 % interval of the
+    difference in P excludes 0, those whose interval still contains 0 (with how far it
+    reaches), and those without trials on both sides."""
+    moved, open_, waiting = [], [], []
+    for cmp, phi, a, b, k in comparison_results(study, ds_of):
+        if k is None:
+            waiting.append(cmp.label + ("" if phi is None else f" (φ̄ {phi:g})"))
+            continue
+        lo, hi = k.diff_ci
+        where = "" if cmp.label.endswith(f"φ̄ {phi:g}") else f", φ̄ {phi:g}"
+        line = (f"{cmp.label}{where}: {a.clogged}/{a.done} → {b.clogged}/{b.done}, "
+                f"difference {k.diff:+.2f} [{lo:+.2f}, {hi:+.2f}]")
+        (moved if lo > 0 or hi < 0 else open_).append(line)
+    if not (moved or open_ or waiting):
+        return []
+    L = ["## What moves P so far", "",
+         "Computed from the comparisons below (Newcombe 95 % interval of P_variant − P_baseline); "
+         "an interval that contains 0 does not exclude that the variant moves P by anything "
+         "inside it.", ""]
+    for head, items in (("Moves P (the interval excludes 0)", moved or ["none yet"]),
+                        ("Not excluded either way", open_),
+                        ("Not enough trials on both sides", waiting)):
+        if items:
+            L.append(f"- **{head}:**")
+            L += [f"  - {x}" for x in items]
+    L.append("")
+    return L
+
+
 def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources: list[str]) -> str:
     now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     figdir = doc.with_suffix("")
@@ -302,6 +350,7 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
         return cache[store]
 
     L += glance_rows(study, ds_of)
+    L += moves_p_rows(study, ds_of)
     for sec in study.sections:
         L += [f"## {sec.title}", "", f"Store `{sec.store}`."]
         if sec.note:
@@ -353,20 +402,13 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
               "contains 0 is not excluded, and neither is any difference inside the interval.", "",
               "| comparison | φ̄ | baseline k/n | variant k/n | difference | Newcombe 95 % | Fisher p | Barnard p |",
               "|---|---|---|---|---|---|---|---|"]
-        for cmp in study.comparisons:
-            da, db = ds_of(cmp.a.store), ds_of(cmp.b.store)
-            if da is None or db is None:
+        for cmp, phi, a, b, k in comparison_results(study, ds_of):
+            if a is None:
                 L.append(f"| {cmp.label} | – | no data yet | | | | | |")
-                continue
-            ca = {c.phi: c for c in point_cells(da, cmp.a.select)}
-            cb = {c.phi: c for c in point_cells(db, cmp.b.select)}
-            for phi in sorted(set(ca) & set(cb)):
-                a, b = ca[phi], cb[phi]
-                if not (a.done and b.done):
-                    L.append(f"| {cmp.label} | {phi:g} | {a.clogged}/{a.done} | {b.clogged}/{b.done} | "
-                             "not enough trials | | | |")
-                    continue
-                k = compare(a, b)
+            elif k is None:
+                L.append(f"| {cmp.label} | {phi:g} | {a.clogged}/{a.done} | {b.clogged}/{b.done} | "
+                         "not enough trials | | | |")
+            else:
                 L.append(f"| {cmp.label} | {phi:g} | {a.clogged}/{a.done} | {b.clogged}/{b.done} | "
                          f"{k.diff:+.2f} | [{k.diff_ci[0]:+.2f}, {k.diff_ci[1]:+.2f}] | "
                          f"{k.p_fisher:.3g} | {k.p_barnard:.3g} |")

@@ -66,6 +66,28 @@ def test_page_counts_each_point_and_compares_on_the_same_phi(tmp_path):
     b = int(ds["clogged"].sel(w_d=1.7, phi=0.14).sum())
     assert f"| w/d 1.7 vs 1.8 | 0.14 | {a}/6 | {b}/6 | {(b - a) / 6:+.2f} |" in text
     assert "| missing store | – | no data yet |" in text
+    # the computed summary: each comparison and φ̄ in the list its Newcombe interval puts it in
+    from analysis.tiers import compare
+    from analysis.reference_case import point_cells
+    moves = text.split("## What moves P so far")[1].split("\n## ")[0]
+    lines, head = {}, None
+    for ln in moves.splitlines():
+        if ln.startswith("- **"):
+            head = ln.split(":**")[0]
+            lines[head] = ""
+        elif ln.startswith("  - ") and head:
+            lines[head] += ln[4:] + "\n"
+    for phi in (0.07, 0.14):
+        ca = {c.phi: c for c in point_cells(ds, {"w_d": 1.8})}[phi]
+        cb = {c.phi: c for c in point_cells(ds, {"w_d": 1.7})}[phi]
+        k = compare(ca, cb)
+        item = (f"w/d 1.7 vs 1.8, φ̄ {phi:g}: {ca.clogged}/6 → {cb.clogged}/6, difference "
+                f"{k.diff:+.2f} [{k.diff_ci[0]:+.2f}, {k.diff_ci[1]:+.2f}]\n")
+        which = ("- **Moves P (the interval excludes 0)" if k.diff_ci[0] > 0 or k.diff_ci[1] < 0
+                 else "- **Not excluded either way")
+        assert item in lines[which], (item, lines)
+    assert "missing store" in lines["- **Not enough trials on both sides"]
+    assert text.index("## At a glance") < text.index("## What moves P so far") < text.index("Store `base`")
     # the summary table at the top: the same counts, one row per section, point and φ̄
     glance = text.split("## At a glance")[1].split("\n## ")[0]
     for w in (1.8, 1.7):
