@@ -51,6 +51,7 @@ class ComparisonSpec(_Strict):
     label: str
     a: Side          # the baseline
     b: Side          # the variant
+    pool: str = ""   # comparisons of one variant at several φ̄: their pairs are also pooled
 
 
 class Study(_Strict):

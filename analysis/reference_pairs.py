@@ -126,6 +126,7 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
          "so a variant that clogs earlier raises P wherever P is below 1.", "",
          "| comparison | φ̄ | seed | baseline | variant |", "|---|---|---|---|---|"]
     summary, figs = [], []
+    pooled: dict = {}            # pool name → [labels, pairs done, up, down, first a, first b]
     header = len(L)
     for cmp in study.comparisons:
         da, db = ds_of(cmp.a.store), ds_of(cmp.b.store)
@@ -157,6 +158,11 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
             png = figdir / f"pair-{figure_slug(cmp.label)}.png"
             plot_pairs(pairs, png, cmp.label)
             figs.append(f"![Paired exit curves: {cmp.label}]({figdir.name}/{png.name})")
+        if both and cmp.pool:
+            acc = pooled.setdefault(cmp.pool, [[], 0, 0, 0, 0, 0])
+            acc[0].append(cmp.label)
+            for i, v in enumerate((both, up, down, first["a"], first["b"]), start=1):
+                acc[i] += v
         if both:
             n = up + down
             p = binomtest(up, n, 0.5).pvalue if n else 1.0
@@ -174,6 +180,16 @@ def paired_rows(study: Study, ds_of, figdir: Path | None = None) -> list[str]:
                                f"p = {pt:.3g}){rr}.")
     if len(L) == header:
         return ["", "No comparison has a seed run on both sides yet."]
+    for name, (labels, both, up, down, fa, fb) in pooled.items():
+        if len(labels) < 2:
+            continue
+        p = binomtest(up, up + down, 0.5).pvalue if up + down else 1.0
+        pt = binomtest(fb, fa + fb, 0.5).pvalue if fa + fb else 1.0
+        summary.append(f"- **Pooled, {name}** ({len(labels)} comparisons: {'; '.join(labels)}): "
+                       f"{both} pair(s) done on both sides; the variant clogged where the baseline "
+                       f"did not in {up}, the reverse in {down} (exact sign test p = {p:.3g}); the "
+                       f"variant clogged first in {fb} of {fa + fb} ordered pair(s) (exact sign "
+                       f"test p = {pt:.3g}).")
     L += [""] + (summary or ["No pair is done on both sides yet."])
     if figs:
         L += ["", "*Each pair's exit count against D̄: the baseline solid, the variant dashed, one "

@@ -179,6 +179,22 @@ def test_comparison_trial_by_trial_pairs_equal_seeds_and_counts_discordant_pairs
     assert "| w/d 1.7 vs 1.8 | 0.07 | " + str(seed) not in text      # not a pair
     assert (tmp_path / "page" / "pair-later-clogging.png").is_file()
     assert "](page/pair-later-clogging.png)" in text
+    assert "Pooled" not in text                   # no comparison names a pool
+    # the same variant compared at each φ̄ on its own, both in one pool: the pooled line sums them
+    (tmp_path / "study.yaml").write_text(STUDY + "".join(f"""  - label: "later at {phi}"
+    a: {{store: base, select: {{w_d: 1.8, phi: {phi}}}}}
+    b: {{store: var, select: {{w_d: 1.8, phi: {phi}}}}}
+    pool: "later clogging"
+""" for phi in (0.07, 0.14)))
+    assert rc.main([str(tmp_path / "study.yaml"), "--root", str(tmp_path), "--doc", str(doc)]) == 0
+    text = doc.read_text()
+    from scipy.stats import binomtest
+    p_up = binomtest(up, up + down, 0.5).pvalue if up + down else 1.0
+    p_first = binomtest(b_first, a_first + b_first, 0.5).pvalue
+    assert (f"- **Pooled, later clogging** (2 comparisons: later at 0.07; later at 0.14): 12 pair(s) "
+            f"done on both sides; the variant clogged where the baseline did not in {up}, the "
+            f"reverse in {down} (exact sign test p = {p_up:.3g}); the variant clogged first in "
+            f"{b_first} of {a_first + b_first} ordered pair(s) (exact sign test p = {p_first:.3g}).") in text
 
 
 def test_first_to_clog_orders_pairs_and_respects_censoring():

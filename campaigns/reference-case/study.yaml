@@ -134,9 +134,11 @@ comparisons:
   - label: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-snapped-tclb-mapping}
+    pool: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833)"
   - label: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-screening-phi0.07}
     b: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07}
+    pool: "the paper's code's PSM sharing rule vs this solver's (screening, snapped w/d 1.833)"
   - label: "clog window 120 vs 20 d/⟨v⟩, the paper's code's sharing rule (screening, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07}
     b: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07-window120}
