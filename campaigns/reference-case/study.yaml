@@ -89,6 +89,12 @@ sections:
       the stall hold for six windows (P here against P above), and does the fluid stay healthy
       in a long-standing deposit under this rule? The paper-tier trial of this rule failed at
       ρ 1.8 inside its deposit after about 100 d/⟨v⟩ of slowed flow.
+  - title: "Diagnostic: this solver's sharing rule at φ̄ 0.14 with a clog window of 120 d/⟨v⟩ (screening, snapped w/d 1.833)"
+    store: records/reference-case-screening-window120
+    note: >
+      The control of the section above: a deposit of this solver's rule held six windows, on the
+      seeds of the width-screening w/d 1.8 point (whose trials clogged at D̄ 87, 97 and 93). Does
+      the largest |ρ − 1| grow in it as it does under the paper's code's rule?
   - title: "Ablation: injected particles start at rest (screening, snapped w/d 1.833), φ̄ 0.14"
     store: records/reference-case-ablation-snapped-inject-at-rest
     note: >
@@ -142,6 +148,9 @@ comparisons:
   - label: "clog window 120 vs 20 d/⟨v⟩, the paper's code's sharing rule (screening, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07}
     b: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07-window120}
+  - label: "clog window 120 vs 20 d/⟨v⟩, this solver's sharing rule (screening, snapped w/d 1.833), φ̄ 0.14"
+    a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
+    b: {store: records/reference-case-screening-window120}
   - label: "injected at rest vs at the local fluid velocity (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-snapped-inject-at-rest}
