@@ -308,3 +308,27 @@ def test_health_series_records_each_check_and_the_failing_one():
     assert h["t"][-1] == t.system.t_si and h["mach_max"][-1] > health.MACH_MAX
     assert len(h["t"]) >= 2 and max(h["mach_max"][:-1]) <= health.MACH_MAX
     assert r.as_record()["mach_max"] == h["mach_max"][-1]
+
+
+def test_density_failure_says_whether_the_node_is_inside_a_particle():
+    """After a trial, the real populations of one node inside a particle (B = 1 in the last
+    step's map) scaled by 1.9 (density 1.9, same velocity): the full check fails, names the node,
+    and the PSM weight there says it is the particle's interior, not the free fluid."""
+    from solver.trial import health
+    from solver.trial.run import _Failed
+    tr = Trial(Scene(**FLOW), 7)
+    assert tr.run().status == "done"
+    fl = tr.system.fluid
+    B = tr.system.psm_weight()
+    inside = np.argwhere((B >= 1.0 - 1e-12) & (fl.solid == 0))
+    assert len(inside), "no node inside a particle in the last step's map"
+    node = tuple(int(x) for x in inside[0])
+    from solver.lbm.lattice import W
+    for i, f in enumerate(fl.f):
+        f[node] = 1.9 * (f[node] + fl.weight_shift * W[i]) - fl.weight_shift * W[i]
+    with pytest.raises(_Failed) as exc:
+        tr._full_check()
+    msg = str(exc.value)
+    assert f"at node {node}" in msg and msg.endswith(health.psm_node_context(1.0)), msg
+    assert health.psm_node_context(0.3).endswith("partly covered by a particle")
+    assert health.psm_node_context(0.0).endswith("no particle")

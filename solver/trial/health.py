@@ -82,6 +82,22 @@ def density_deviation_max(rho_lu, solid) -> float:
     return 0.0 if k < 0 else float(dev.flat[k])
 
 
+def density_worst_node(rho_lu, solid) -> tuple[int, ...] | None:
+    """The fluid node (``solid`` == 0) farthest from ρ = 1 (a NaN first), as an index tuple;
+    None for an empty field."""
+    rho, _, k = _density_deviation(rho_lu, solid)
+    return None if k < 0 else tuple(int(i) for i in np.unravel_index(k, rho.shape))
+
+
+def psm_node_context(B: float) -> str:
+    """Where a node lies with respect to the particles, from the PSM weight B the last step used
+    there: inside a particle (B = 1, the node's populations are the particle's interior fluid,
+    reflected every step), partly covered, or free fluid."""
+    where = ("inside a particle" if B >= 1.0 - 1e-12 else "partly covered by a particle" if B > 0
+             else "no particle")
+    return f"PSM weight B {B:.2f} there: {where}"
+
+
 def density_problem(rho_lu, solid, limit: float = DENSITY_DEV_MAX) -> str | None:
     """'local fluid density … outside 1 ± …' for the fluid node (``solid`` == 0) farthest from
     ρ = 1 when that is more than ``limit`` away (or NaN), else None; lattice units."""

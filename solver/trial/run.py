@@ -245,9 +245,13 @@ class Trial:
         bad = _health.check_finite(fluid_velocity=u_lu)
         if bad:
             raise _Failed(bad)
-        bad = _health.mach_problem(u_lu) or _health.density_problem(rho_lu, fl.solid)
+        bad = _health.mach_problem(u_lu)
         if bad:
             raise _Failed("fluid " + bad)
+        bad = _health.density_problem(rho_lu, fl.solid)
+        if bad:                                    # say whether the node is a particle's interior
+            node = _health.density_worst_node(rho_lu, fl.solid)
+            raise _Failed(f"fluid {bad}; {_health.psm_node_context(float(self.system.psm_weight()[node]))}")
         lim = MASS_DRIFT_MAX[self.scene.precision]
         if not drift <= lim:
             raise _Failed(f"fluid mass drift {drift:.3g} exceeds {lim:g} (mass is conserved by "
