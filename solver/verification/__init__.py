@@ -10,7 +10,7 @@ from .registry import Record, register, cases, case_names, run_cases, GROUPS  # 
 # Case modules register themselves on import. A group whose module is not present yet is skipped.
 import importlib as _importlib
 
-for _mod in ("lbm", "sphere_array", "dem", "coupled", "stability", "hydrodynamic_radius", "lbmpy_psm", "arch_hold",
+for _mod in ("lbm", "sphere_array", "psm_interior", "dem", "coupled", "stability", "hydrodynamic_radius", "lbmpy_psm", "arch_hold",
              "precision"):
     try:
         _importlib.import_module(f"{__name__}.{_mod}")

@@ -1,0 +1,122 @@
+"""Fluid mass inside a fixed PSM sphere (nodes it covers fully, B = 1) while the fluid flows past.
+
+The problem is the simple cubic array of :mod:`solver.verification.sphere_array` (one sphere in a
+periodic L³ box, c 0.125, d/δx 10, BGK τ 1, Guo forcing, B2 weighting, linear ε), started from
+rest and driven by a body force G ẑ. Lattice units. Measured: Noble & Torczynski's
+non-equilibrium bounce-back (NEBB) solid operator, the paper's, moves fluid mass from the free
+fluid into the sphere's interior at a steady rate, without bound; the superposition and SC3
+operators keep the interior density steady. lbmpy's NEBB (``PSMConfig(solid_collision=1)``, an
+implementation written elsewhere) moves mass into the interior too, at a lower rate (it scales the
+Guo velocity shift by 1 − B, this code does not; :mod:`solver.verification.lbmpy_psm`). Total
+mass stays conserved to round-off in every case: the interior gains what the free fluid loses.
+
+Why it matters: in a trial, particles that stand for a long time in a flow (a deposit) gain
+interior density the same way, fastest next to walls and ridges; the trials' health series
+(docs/dataset.md ``hs_rho_dev_max``) and the density check's diagnosis (which says when its node
+is inside a particle) show it. docs/design.md §8 item 13 has the numbers from the trials.
+
+:func:`interior_mass_rate` measures one operator; :func:`psm_interior_cases` gives the records:
+NEBB reported (the method's, with lbmpy's rate beside it when lbmpy is installed), superposition
+and SC3 checked bounded.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from solver.lbm.fluid import Fluid
+from solver.lbm.psm import sphere_fields
+from solver.verification.registry import Record, register
+from solver.verification.sphere_array import sphere_array_box
+
+#: body force of the measurement (lattice units): a free-stream speed ⟨u_z⟩ ≈ 2.5e-3 at c 0.125
+G_INTERIOR = 3e-5
+#: bounded: |Δ⟨ρ⟩_interior| over the second half of the run, absolute (NEBB's is ~1e-4 there)
+BOUNDED_TOL = 1e-6
+
+
+def _sphere(c: float, resolution: float, tau: float):
+    L, a = sphere_array_box(c, resolution)
+    eps, B, us = sphere_fields((L, L, L), [(L / 2, L / 2, L / 2)], a, tau)
+    return L, a, eps, B, us
+
+
+def _rate(fluid, inside, outside, steps: int, samples: int = 8) -> dict:
+    """Step ``fluid`` (``step(n)``, ``fields()``) for ``steps``; the slope per step of the mean
+    density of the ``inside`` and ``outside`` nodes over the second half (least squares over
+    ``samples`` samples; the interior's also over each half of that window, to tell a steady
+    drift from one that settles or runs away), the change of the interior mean over the second
+    half, and the end values."""
+    half = steps // 2
+    fluid.step(half)
+    t, rin, rout = [], [], []
+    for k in range(samples + 1):
+        if k:
+            fluid.step(half // samples)
+        rho, _ = fluid.fields()
+        t.append(fluid.time)
+        rin.append(float(rho[inside].mean()))
+        rout.append(float(rho[outside].mean()))
+    t = np.asarray(t, float)
+    m = samples // 2
+    return {"slope_interior": float(np.polyfit(t, rin, 1)[0]),
+            "slope_interior_first": float(np.polyfit(t[:m + 1], rin[:m + 1], 1)[0]),
+            "slope_interior_second": float(np.polyfit(t[m:], rin[m:], 1)[0]),
+            "slope_free": float(np.polyfit(t, rout, 1)[0]),
+            "delta_interior": rin[-1] - rin[0], "rho_interior_end": rin[-1],
+            "rho_free_end": rout[-1], "steps": int(fluid.time)}
+
+
+def interior_mass_rate(solid_operator: str = "nebb", c: float = 0.125, resolution: float = 10,
+                       tau: float = 1.0, G: float = G_INTERIOR, steps: int = 20_000) -> dict:
+    """This code's interior mass rate for one solid operator (module docstring): {"slope_interior"
+    (d⟨ρ⟩/dt per step over the sphere's B = 1 nodes), "slope_free" (the same over B = 0 nodes),
+    "delta_interior", "rho_interior_end", "rho_free_end", "steps", "n_interior", "L", "a"}."""
+    L, a, eps, B, us = _sphere(c, resolution, tau)
+    fl = Fluid((L, L, L), tau, collision="bgk", body_force=(0.0, 0.0, G), psm=True,
+               solid_operator=solid_operator)
+    fl.set_psm(eps=eps, us=us)
+    inside = B >= 1.0 - 1e-12
+    out = _rate(fl, inside, B == 0, steps)
+    out.update(n_interior=int(inside.sum()), L=L, a=a)
+    return out
+
+
+def lbmpy_interior_mass_rate(c: float = 0.125, resolution: float = 10, tau: float = 1.0,
+                             G: float = G_INTERIOR, steps: int = 20_000) -> dict | None:
+    """lbmpy's NEBB PSM on the same box and ε (:class:`solver.verification.lbmpy_psm._LbmpyBox`);
+    the keys of :func:`interior_mass_rate`, or None without lbmpy."""
+    from solver.verification.lbmpy_psm import _LbmpyBox, lbmpy_available
+    if lbmpy_available() is not None:
+        return None
+    L, a, eps, B, us = _sphere(c, resolution, tau)
+    box = _LbmpyBox(L, tau, G, B, us)
+    inside = B >= 1.0 - 1e-12
+    out = _rate(box, inside, B == 0, steps)
+    out.update(n_interior=int(inside.sum()), L=L, a=a)
+    return out
+
+
+@register("lbm", quick=False)
+def psm_interior_cases(steps: int = 20_000, G: float = G_INTERIOR) -> list[Record]:
+    """NEBB: reported, value = interior density rate per step, reference = lbmpy's NEBB rate
+    (NaN without lbmpy). Superposition and SC3: value = |Δ⟨ρ⟩_interior| over the second half,
+    reference 0, tolerance :data:`BOUNDED_TOL` absolute."""
+    ours = interior_mass_rate("nebb", G=G, steps=steps)
+    theirs = lbmpy_interior_mass_rate(G=G, steps=steps)
+    ref = theirs["slope_interior"] if theirs else float("nan")
+    ratio = ours["slope_interior"] / ref if theirs else float("nan")
+    recs = [Record(
+        "psm_interior_mass_nebb", "lbm", ours["slope_interior"], ref, float("nan"),
+        "d<rho>_interior/dt per step (lattice units)", True,
+        {**ours, "lbmpy": theirs, "ratio_to_lbmpy": ratio, "G": G}, report_only=True,
+        note=(f"NEBB moves mass into the fixed sphere's interior at {ours['slope_interior']:+.3g} "
+              f"per step (free fluid {ours['slope_free']:+.3g})"
+              + (f"; lbmpy's NEBB {ref:+.3g} ({ratio:.2f}x)" if theirs else "; lbmpy not installed")
+              + ": the method's, unbounded"))]
+    for op in ("superposition", "sc3"):
+        r = interior_mass_rate(op, G=G, steps=steps)
+        v = abs(r["delta_interior"])
+        recs.append(Record(f"psm_interior_mass_{op}", "lbm", v, 0.0, BOUNDED_TOL,
+                           "|change of <rho>_interior| over the second half (abs. tol)",
+                           bool(v <= BOUNDED_TOL), {**r, "G": G}))
+    return recs

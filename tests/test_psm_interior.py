@@ -1,0 +1,46 @@
+"""Fluid mass inside a fixed PSM sphere (solver/verification/psm_interior.py): the NEBB solid
+operator moves it in at a steady rate, without bound; superposition and SC3 keep it steady. Each
+test states its tolerance; the full-length case with lbmpy beside it is `clog verify`'s."""
+import pytest
+
+from solver.verification import psm_interior as P
+
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
+
+STEPS = 4000        # c 0.125, d/δx 10, G 3e-5; the window is steps 2 000–4 000
+
+
+@pytest.fixture(scope="module")
+def nebb():
+    return P.interior_mass_rate("nebb", steps=STEPS)
+
+
+def _steady(r, tol=0.05):
+    return abs(r["slope_interior_second"] / r["slope_interior_first"] - 1) <= tol
+
+
+def test_nebb_moves_mass_into_the_interior_at_a_steady_rate(nebb):
+    """The interior's mean density rises and the free fluid's falls; the rate over steps
+    3 000–4 000 equals that over 2 000–3 000 within 5 % (a linear drift: neither a transient that
+    settles nor a runaway); over the window the interior gains more than 10× the bounded bar."""
+    assert nebb["slope_interior"] > 0 > nebb["slope_free"], nebb
+    assert _steady(nebb), nebb
+    assert nebb["rho_interior_end"] > 1 > nebb["rho_free_end"]
+    assert nebb["delta_interior"] > 10 * P.BOUNDED_TOL
+
+
+@pytest.mark.parametrize("op", ["superposition", "sc3"])
+def test_superposition_and_sc3_keep_the_interior_density_steady(op):
+    """|Δ⟨ρ⟩_interior| over steps 2 000–4 000 ≤ 1e-6 (NEBB's is about 6e-5 there)."""
+    r = P.interior_mass_rate(op, steps=STEPS)
+    assert abs(r["delta_interior"]) <= P.BOUNDED_TOL, r
+
+
+def test_lbmpy_nebb_also_moves_mass_into_the_interior(nebb):
+    """lbmpy's NEBB PSM on the same box (skipped without lbmpy): its interior density rises too,
+    at a steady rate (within 5 %), so the drift belongs to the method, not to this implementation;
+    this code's rate is the larger (it does not scale the Guo shift by 1 − B)."""
+    pytest.importorskip("lbmpy")
+    theirs = P.lbmpy_interior_mass_rate(steps=STEPS)
+    assert theirs["slope_interior"] > 0 and _steady(theirs), theirs
+    assert nebb["slope_interior"] > theirs["slope_interior"]
