@@ -15,7 +15,12 @@ sections:
       (every particle within R + √3 δx of a node takes part there, the plain mean of their
       velocities, each gets the node's whole force) at the paper's resolution and exact
       geometry. It is not paired with the section above: that campaign gives each trial its own
-      seed.
+      seed. Its first trial failed the density check (ρ 1.8 at the first layer over the fourth
+      ridge, inside its deposit) before the diagnosis named the PSM weight at the node. What such
+      failures are (docs/design.md §8 item 13): the NEBB operator moves fluid mass into the
+      interior of particles standing in the flow, lbmpy's NEBB too; in this rule's screening
+      deposits every node above |ρ − 1| 0.05 but one lay inside a particle, none in the free
+      fluid.
   - title: Paper tier, φ̄ 0.14 first (the same trials as the paper-tier campaign's φ̄ 0.14 point)
     store: records/reference-case-paper-dense
   - title: Standard tier (d/δx 8, realised w/d 1.75), coarse P(φ̄)
