@@ -55,6 +55,8 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
                                            "over the health series, in d; NaN not recorded"),
     "particle_v_max": ("f8", math.nan, "m s-1", "largest particle speed over the trial (every "
                                                 "step); NaN not recorded"),
+    "rho_dev_free_max": ("f8", math.nan, "1", "largest |rho - 1| over the health series at nodes "
+                                              "no particle covers fully (B < 1); NaN not recorded"),
 }
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),
            "exits": ("ts_exits", "1", "cumulative particle exits"),
@@ -66,7 +68,9 @@ _HEALTH = {"t": ("hs_t", "s", "time of the health check"),
            "overlap_max_d": ("hs_overlap_max_d", "1", "largest particle overlap, in d"),
            "mass_drift": ("hs_mass_drift", "1", "relative fluid mass drift"),
            "particle_v_max": ("hs_particle_v_max", "m s-1",
-                              "largest particle speed since the previous row")}
+                              "largest particle speed since the previous row"),
+           "rho_dev_free_max": ("hs_rho_dev_free_max", "1",
+                                "largest |rho - 1| at a node no particle covers fully (B < 1)")}
 
 
 #: Measured error budget and cost per tier, written from ``clog bench accuracy`` (issue 7).

@@ -295,10 +295,23 @@ def test_health_series_records_each_check_and_the_failing_one():
     assert 0 < max(h["particle_v_max"]) < 1.0                 # m/s: particles move, slowly
     for k in ("rho_dev_max", "mach_max", "overlap_max_d", "particle_v_max"):
         assert rec[k] == max(h[k]) and rec["health"][k] == h[k]
+    # the free-fluid column leaves out the nodes particles cover fully: never above the other
+    assert all(f <= a for f, a in zip(h["rho_dev_free_max"], h["rho_dev_max"]))
     if h["t"][-1] == tr.system.t_si:
         rho, u = tr.system.fluid.fields()
-        assert h["rho_dev_max"][-1] == health.density_deviation_max(rho, tr.system.fluid.solid)
+        solid = tr.system.fluid.solid
+        assert h["rho_dev_max"][-1] == health.density_deviation_max(rho, solid)
         assert h["mach_max"][-1] == health.lattice_mach(u)
+        interior = tr.system.psm_weight() >= 1.0 - 1e-12
+        assert interior.any()
+        assert h["rho_dev_free_max"][-1] == health.density_deviation_max(rho, solid | interior)
+    # a checkpoint written before the last column existed resumes with NaN in it
+    st = tr.state_dict()
+    st["health"] = st["health"][:, :-1]
+    tr2 = Trial(Scene(**FLOW), 7)
+    tr2.load_state_dict(st)
+    assert len(tr2.health[0]) == len(HEALTH_COLUMNS) and math.isnan(tr2.health[0][-1])
+    assert tr2.health[0][:-1] == tr.health[0][:-1]
 
     t = Trial(Scene(**FLOW), 1)
     t.system.fluid.body_force = t.system.fluid.body_force * 30.0   # bypasses validation

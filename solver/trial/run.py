@@ -79,9 +79,12 @@ PARTICLE_MACH_MAX = 0.3
 MASS_DRIFT_MAX = {"f64": 1e-6, "f32": 1e-3}   # relative; f32 populations accumulate round-off
 #: A trial's health series (docs/dataset.md): at each progress sample and at a failure, the full
 #: check's max |ρ − 1| over fluid nodes (lattice units), fluid lattice Mach number, largest
-#: particle–particle or particle–wall overlap (in d) and relative mass drift, and the largest
-#: particle speed (m/s) since the previous row
-HEALTH_COLUMNS = ("t", "rho_dev_max", "mach_max", "overlap_max_d", "mass_drift", "particle_v_max")
+#: particle–particle or particle–wall overlap (in d) and relative mass drift, the largest
+#: particle speed (m/s) since the previous row, and the largest |ρ − 1| over the nodes no particle
+#: covers fully (B < 1 in the last step's map): the free fluid and the particles' surface layers,
+#: without their interiors (where NEBB moves mass in, docs/design.md §8 item 13)
+HEALTH_COLUMNS = ("t", "rho_dev_max", "mach_max", "overlap_max_d", "mass_drift", "particle_v_max",
+                  "rho_dev_free_max")
 HEALTH_TAIL = 10
 
 
@@ -179,7 +182,8 @@ class Trial:
         self.phi_samples = []
         self.health: list[tuple] = []         # HEALTH_COLUMNS rows (checkpointed)
         self.v_max_since = 0.0                # largest particle speed since the last health row
-        self.last_check: tuple | None = None  # the latest full check's (t, ρ dev, Ma, overlap, drift)
+        self.last_check: tuple | None = None  # the latest full check's (t, ρ dev, Ma, overlap,
+        #                                       drift, ρ dev at B < 1)
         self.arches = ArchTimeline(self.d, self.region.h)
         self.stop_reason = ""
         self.t_stop = math.nan                # time D̄ first reached stop_D
@@ -239,9 +243,11 @@ class Trial:
         s, live = self._live()
         overlaps = _health.max_overlaps(s.position[live], self.R, self.region.h, 0.0, self.x_hi,
                                         self.obstacles_si)
+        B = self.system.psm_weight()
+        interior = B >= 1.0 - 1e-12
         self.last_check = (self.system.t_si, _health.density_deviation_max(rho_lu, fl.solid),
                            _health.lattice_mach(u_lu), max(overlaps[0], overlaps[2]) / self.d,
-                           drift)
+                           drift, _health.density_deviation_max(rho_lu, fl.solid | interior))
         bad = _health.check_finite(fluid_velocity=u_lu)
         if bad:
             raise _Failed(bad)
@@ -251,7 +257,7 @@ class Trial:
         bad = _health.density_problem(rho_lu, fl.solid)
         if bad:                                    # say whether the node is a particle's interior
             node = _health.density_worst_node(rho_lu, fl.solid)
-            raise _Failed(f"fluid {bad}; {_health.psm_node_context(float(self.system.psm_weight()[node]))}")
+            raise _Failed(f"fluid {bad}; {_health.psm_node_context(float(B[node]))}")
         lim = MASS_DRIFT_MAX[self.scene.precision]
         if not drift <= lim:
             raise _Failed(f"fluid mass drift {drift:.3g} exceeds {lim:g} (mass is conserved by "
@@ -267,8 +273,9 @@ class Trial:
         if self.health and self.health[-1][0] == t:
             return                                  # already recorded
         c = self.last_check
-        fluid = c[1:] if c is not None and c[0] == t else (math.nan,) * 4
-        self.health.append((float(t),) + tuple(float(x) for x in fluid) + (self.v_max_since,))
+        fluid = c[1:] if c is not None and c[0] == t else (math.nan,) * 5
+        self.health.append((float(t),) + tuple(float(x) for x in fluid[:4]) + (self.v_max_since,)
+                           + (float(fluid[4]),))
         self.v_max_since = 0.0
 
     def _sample(self, callback):
@@ -331,7 +338,9 @@ class Trial:
             setattr(self, k, v)
         self.phi_samples = [float(x) for x in d["phi_samples"]]
         if "health" in d:           # a checkpoint from before the health series starts it empty
-            self.health = [tuple(float(x) for x in r) for r in d["health"]]
+            pad = (math.nan,) * len(HEALTH_COLUMNS)        # rows from before a column: NaN there
+            self.health = [(tuple(float(x) for x in r) + pad)[:len(HEALTH_COLUMNS)]
+                           for r in d["health"]]
             self.v_max_since = float(d["v_max_since"])
         if "arches" in d:           # a checkpoint from before the arch timeline starts it empty
             self.arches.load_state_dict(d["arches"])
