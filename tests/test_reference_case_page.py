@@ -246,6 +246,9 @@ def test_health_series_get_a_figure_only_where_recorded(tmp_path):
     dev[0, 0, 0] = [1e-3, 1e-2, 1.8]
     ds["hs_rho_dev_max"] = (dims, dev)
     ds["status"].values[0, 0, 0] = "failed"
+    free = np.full(shape, np.nan)
+    free[0, 0, 0] = [1e-3, 2e-3, 2e-3]             # the excursion was in a particle's interior
+    ds["hs_rho_dev_free_max"] = (dims, free)
     ds.to_netcdf(f)
     assert rc.has_health(ds)
     assert rc.main([str(tmp_path / "study.yaml"), "--root", str(tmp_path), "--doc", str(doc)]) == 0
