@@ -78,7 +78,7 @@ MAX_SERIES = 200
 PARTICLE_MACH_MAX = 0.3
 MASS_DRIFT_MAX = {"f64": 1e-6, "f32": 1e-3}   # relative; f32 populations accumulate round-off
 #: A trial's health series (docs/dataset.md): at each progress sample and at a failure, the full
-#: check's max |ρ − 1| over fluid nodes (lattice units), fluid lattice Mach number, largest
+#: check's max |ρ − 1| over non-wall nodes (lattice units), fluid lattice Mach number, largest
 #: particle–particle or particle–wall overlap (in d) and relative mass drift, the largest
 #: particle speed (m/s) since the previous row, and the largest |ρ − 1| over the nodes no particle
 #: covers fully (B < 1 in the last step's map): the free fluid and the particles' surface layers,
