@@ -39,7 +39,8 @@ def test_superposition_and_sc3_keep_the_interior_density_steady(op):
 def test_lbmpy_nebb_also_moves_mass_into_the_interior(nebb):
     """lbmpy's NEBB PSM on the same box (skipped without lbmpy): its interior density rises too,
     at a steady rate (within 5 %), so the drift belongs to the method, not to this implementation;
-    this code's rate is the larger (it does not scale the Guo shift by 1 − B)."""
+    this code's rate is the larger (the codes differ in how the body force enters the partly
+    covered nodes)."""
     pytest.importorskip("lbmpy")
     theirs = P.lbmpy_interior_mass_rate(steps=STEPS)
     assert theirs["slope_interior"] > 0 and _steady(theirs), theirs

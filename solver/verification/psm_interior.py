@@ -6,8 +6,9 @@ rest and driven by a body force G ẑ. Lattice units. Measured: Noble & Torczyns
 non-equilibrium bounce-back (NEBB) solid operator, the paper's, moves fluid mass from the free
 fluid into the sphere's interior at a steady rate, without bound; the superposition and SC3
 operators keep the interior density steady. lbmpy's NEBB (``PSMConfig(solid_collision=1)``, an
-implementation written elsewhere) moves mass into the interior too, at a lower rate (it scales the
-Guo velocity shift by 1 − B, this code does not; :mod:`solver.verification.lbmpy_psm`). Total
+implementation written elsewhere) moves mass into the interior too, at a lower rate; the two codes
+differ only in how the body force enters the partly covered nodes (lbmpy scales the Guo terms by
+1 − B; :mod:`solver.verification.lbmpy_psm`). Total
 mass stays conserved to round-off in every case: the interior gains what the free fluid loses.
 
 Why it matters: in a trial, particles that stand for a long time in a flow (a deposit) gain
