@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
 .PHONY: install test verify run bench clean test-slurm test-browser reference-case-page adaptive-page \
-  reproduction-page precision-records precision-page
+  reproduction-page precision-records precision-page psm-interior-figure
 
 install: $(STAMP)
 
@@ -63,6 +63,10 @@ reference-case-page: install
 # this solver's and the paper's code's sharing rule)
 REPRO_STORES := $(wildcard records/reproduction-*) records/reference-case-paper \
   records/reference-case-paper-tclb-mapping
+# The NEBB interior mass drift against the other solid operators and lbmpy (docs/design.md §8 item 13)
+psm-interior-figure: install
+	$(BIN)/clog verify --case psm_interior_cases --plots docs/verification
+
 reproduction-page: install
 	@for s in $(REPRO_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
 	  $(BIN)/clog collect $$s || exit 1; done

@@ -45,3 +45,16 @@ def test_lbmpy_nebb_also_moves_mass_into_the_interior(nebb):
     theirs = P.lbmpy_interior_mass_rate(steps=STEPS)
     assert theirs["slope_interior"] > 0 and _steady(theirs), theirs
     assert nebb["slope_interior"] > theirs["slope_interior"]
+
+
+def test_the_figure_draws_each_operator_and_lbmpy_from_the_records(tmp_path, nebb):
+    """analysis.verification_plots.plot_psm_interior works from the records' details alone: one
+    PNG with the NEBB series (and lbmpy's when the record carries it); no records, no figure."""
+    from analysis.verification_plots import plot_psm_interior
+    recs = [{"name": "psm_interior_mass_nebb", "details": {**nebb, "G": P.G_INTERIOR,
+                                                          "lbmpy": dict(nebb)}},
+            {"name": "psm_interior_mass_sc3", "details": {**nebb, "G": P.G_INTERIOR}}]
+    assert len(nebb["series_step"]) == len(nebb["series_rho_interior"]) == 17
+    (path,) = plot_psm_interior(recs, tmp_path)
+    assert path.endswith("psm_interior_mass.png") and (tmp_path / "psm_interior_mass.png").stat().st_size > 0
+    assert plot_psm_interior([], tmp_path / "none") == []

@@ -47,6 +47,7 @@ def verify(quick, group, names, json_path, plots_dir):
         from analysis import coupled_plots, verification_plots
         Path(plots_dir).mkdir(parents=True, exist_ok=True)
         paths = [p for plot in (verification_plots.plot_figure4, verification_plots.plot_figure5,
+                                verification_plots.plot_psm_interior,
                                 coupled_plots.plot_coupled)
                  for p in plot(records, Path(plots_dir))]
         for p in paths:

@@ -41,30 +41,29 @@ def _sphere(c: float, resolution: float, tau: float):
     return L, a, eps, B, us
 
 
-def _rate(fluid, inside, outside, steps: int, samples: int = 8) -> dict:
-    """Step ``fluid`` (``step(n)``, ``fields()``) for ``steps``; the slope per step of the mean
-    density of the ``inside`` and ``outside`` nodes over the second half (least squares over
-    ``samples`` samples; the interior's also over each half of that window, to tell a steady
-    drift from one that settles or runs away), the change of the interior mean over the second
-    half, and the end values."""
-    half = steps // 2
-    fluid.step(half)
+def _rate(fluid, inside, outside, steps: int, samples: int = 16) -> dict:
+    """Step ``fluid`` (``step(n)``, ``fields()``) for ``steps``, sampling the mean density of the
+    ``inside`` and ``outside`` nodes ``samples`` times (the series, for the figure); the slopes
+    per step over the second half (least squares; the interior's also over each half of that
+    window, to tell a steady drift from one that settles or runs away), the change of the
+    interior mean over the second half, and the end values."""
     t, rin, rout = [], [], []
     for k in range(samples + 1):
         if k:
-            fluid.step(half // samples)
+            fluid.step(steps // samples)
         rho, _ = fluid.fields()
-        t.append(fluid.time)
+        t.append(float(fluid.time))
         rin.append(float(rho[inside].mean()))
         rout.append(float(rho[outside].mean()))
-    t = np.asarray(t, float)
-    m = samples // 2
-    return {"slope_interior": float(np.polyfit(t, rin, 1)[0]),
-            "slope_interior_first": float(np.polyfit(t[:m + 1], rin[:m + 1], 1)[0]),
-            "slope_interior_second": float(np.polyfit(t[m:], rin[m:], 1)[0]),
-            "slope_free": float(np.polyfit(t, rout, 1)[0]),
-            "delta_interior": rin[-1] - rin[0], "rho_interior_end": rin[-1],
-            "rho_free_end": rout[-1], "steps": int(fluid.time)}
+    h, q = samples // 2, samples // 4
+    T, I, O = np.asarray(t), np.asarray(rin), np.asarray(rout)
+    return {"slope_interior": float(np.polyfit(T[h:], I[h:], 1)[0]),
+            "slope_interior_first": float(np.polyfit(T[h:h + q + 1], I[h:h + q + 1], 1)[0]),
+            "slope_interior_second": float(np.polyfit(T[h + q:], I[h + q:], 1)[0]),
+            "slope_free": float(np.polyfit(T[h:], O[h:], 1)[0]),
+            "delta_interior": rin[-1] - rin[h], "rho_interior_end": rin[-1],
+            "rho_free_end": rout[-1], "steps": int(fluid.time),
+            "series_step": t, "series_rho_interior": rin, "series_rho_free": rout}
 
 
 def interior_mass_rate(solid_operator: str = "nebb", c: float = 0.125, resolution: float = 10,
