@@ -51,6 +51,30 @@ def test_density_check_reads_fluid_nodes_only_and_names_the_node():
     assert "(2, 0, 0)" in density_problem(rho, solid)
 
 
+def test_density_bound_leaves_out_the_nodes_a_particle_covers_fully():
+    """design §8 item 13: at a node marked interior (B = 1) ρ 1.9 passes, where the same value
+    at a partly covered or free node fails; an interior node fails only when its density is not
+    positive (or NaN), with that node named; wall solid nodes stay out of both."""
+    from solver.trial.health import density_failure
+    rho = np.ones((3, 4, 5))
+    solid = np.zeros(rho.shape, np.uint8)
+    interior = np.zeros(rho.shape, bool)
+    interior[1, 1, 1] = True
+    rho[1, 1, 1] = 1.9
+    assert density_problem(rho, solid, interior=interior) is None
+    assert "(1, 1, 1)" in density_problem(rho, solid)
+    rho[1, 1, 2] = 1.85
+    msg, node = density_failure(rho, solid, interior=interior)
+    assert node == (1, 1, 2) and msg.startswith("local fluid density 1.85")
+    rho[1, 1, 2] = 1.0
+    for bad in (0.0, -0.2, np.nan):
+        rho[1, 1, 1] = bad
+        msg, node = density_failure(rho, solid, interior=interior)
+        assert node == (1, 1, 1) and "inside a particle is not positive" in msg, msg
+    solid[1, 1, 1] = 1
+    assert density_problem(rho, solid, interior=interior) is None
+
+
 def test_overlap_pairs_across_periodic_y():
     """Two particles at y = 0.01 and y = H − 0.02 with Δx = Δz = 0: distance 0.03 → overlap
     0.97 d found across the boundary; 4 % of d passes, 6 % fails."""

@@ -36,6 +36,19 @@ def test_superposition_and_sc3_keep_the_interior_density_steady(op):
     assert abs(r["delta_interior"]) <= P.BOUNDED_TOL, r
 
 
+def test_an_interior_density_excess_does_not_change_the_flow():
+    """design §8 item 13, the reason the trials' density bound leaves B = 1 nodes out: the
+    interior of the steady-flow sphere raised to ρ 1.8 gives off part of it (to between 1.2 and
+    1.6; measured 1.364), then stays within 1e-4 of where it settled over the last 2 000 steps
+    (the method's own drift is 2e-8 per step, 4e-5 there); the mass flux through the array (the
+    drag coefficient at the fixed force) differs from the unkicked copy's by ≤ PASSIVE_TOL
+    (1e-4, measured 9e-7) once the kick's transient (≤ 5 %, measured 1.4 %) has passed."""
+    r = P.interior_excess_response()
+    assert abs(r["rho_interior_kicked"] - 1.8) < 0.01, r
+    assert 1.2 < r["rho_interior_end"] < 1.6 and abs(r["rho_interior_drift_last_half"]) < 1e-4, r
+    assert abs(r["flux_rel_change"]) <= P.PASSIVE_TOL < r["flux_transient_max"] <= 0.05, r
+
+
 def test_lbmpy_nebb_also_moves_mass_into_the_interior(nebb):
     """lbmpy's NEBB PSM on the same box (skipped without lbmpy): its interior density rises too,
     at a steady rate (within 5 %), so the drift belongs to the method, not to this implementation;

@@ -323,10 +323,18 @@ def test_health_series_records_each_check_and_the_failing_one():
     assert r.as_record()["mach_max"] == h["mach_max"][-1]
 
 
-def test_density_failure_says_whether_the_node_is_inside_a_particle():
-    """After a trial, the real populations of one node inside a particle (B = 1 in the last
-    step's map) scaled by 1.9 (density 1.9, same velocity): the full check fails, names the node,
-    and the PSM weight there says it is the particle's interior, not the free fluid."""
+def _scale_node(fl, node, factor):
+    """Scale one node's populations (density × factor, same velocity), in either storage."""
+    from solver.lbm.lattice import W
+    for i, f in enumerate(fl.f):
+        f[node] = factor * (f[node] + fl.weight_shift * W[i]) - fl.weight_shift * W[i]
+
+
+def test_density_check_reads_the_nodes_a_particle_does_not_cover_fully():
+    """After a trial, real populations of single nodes scaled (density × s, same velocity; design
+    §8 item 13): ×1.9 at a node inside a particle (B = 1 in the last step's map) passes the full
+    check; ×1.9 at a partly covered node fails it, names that node and says it is partly covered;
+    ×−0.1 at the interior node fails it as a non-positive density inside a particle."""
     from solver.trial import health
     from solver.trial.run import _Failed
     tr = Trial(Scene(**FLOW), 7)
@@ -334,14 +342,25 @@ def test_density_failure_says_whether_the_node_is_inside_a_particle():
     fl = tr.system.fluid
     B = tr.system.psm_weight()
     inside = np.argwhere((B >= 1.0 - 1e-12) & (fl.solid == 0))
-    assert len(inside), "no node inside a particle in the last step's map"
-    node = tuple(int(x) for x in inside[0])
-    from solver.lbm.lattice import W
-    for i, f in enumerate(fl.f):
-        f[node] = 1.9 * (f[node] + fl.weight_shift * W[i]) - fl.weight_shift * W[i]
+    part = np.argwhere((B > 0.2) & (B < 0.8) & (fl.solid == 0))
+    assert len(inside) and len(part), "no node inside or partly covered in the last step's map"
+    node, pnode = (tuple(int(x) for x in a[0]) for a in (inside, part))
+    _scale_node(fl, node, 1.9)
+    tr.mass0 = None          # the scaling adds mass: the drift check reads from here on
+    tr._full_check()
+    _scale_node(fl, pnode, 1.9)
+    tr.mass0 = None
     with pytest.raises(_Failed) as exc:
         tr._full_check()
     msg = str(exc.value)
-    assert f"at node {node}" in msg and msg.endswith(health.psm_node_context(1.0)), msg
+    assert f"at node {pnode}" in msg and msg.endswith("partly covered by a particle"), msg
+    _scale_node(fl, pnode, 1 / 1.9)
+    _scale_node(fl, node, -0.1 / 1.9)
+    tr.mass0 = None
+    with pytest.raises(_Failed) as exc:
+        tr._full_check()
+    msg = str(exc.value)
+    assert f"at node {node}" in msg and "not positive" in msg, msg
+    assert msg.endswith(health.psm_node_context(1.0)), msg
     assert health.psm_node_context(0.3).endswith("partly covered by a particle")
     assert health.psm_node_context(0.0).endswith("no particle")

@@ -2,8 +2,10 @@
 no longer physics ends as ``failed`` with a diagnosis, never as a Bernoulli outcome.
 
 Checks and thresholds: non-finite values (NaN/Inf) in any state array; lattice Mach
-number Ma = |u|·√3 (c_s = 1/√3 in lattice units) above 0.3; a fluid node's density outside
-1 ± 0.8 (lattice units, :data:`DENSITY_DEV_MAX`); particle overlap above 5 % of d,
+number Ma = |u|·√3 (c_s = 1/√3 in lattice units) above 0.3; the density outside 1 ± 0.8 (lattice
+units, :data:`DENSITY_DEV_MAX`) at a fluid node no particle covers fully (B < 1), and ρ ≤ 0 at one
+a particle covers fully (B = 1: the particle's interior fluid, which the bound does not read,
+docs/design.md §8 item 13); particle overlap above 5 % of d,
 particle–particle (minimum image in y) and particle–wall (the recessed planes and the ridge boxes).
 Each function returns a one-line diagnosis string, or ``None`` when healthy. Lengths in any
 consistent unit (the DEM's SI or lattice units); velocities for the Mach check in lattice units.
@@ -23,7 +25,9 @@ MACH_MAX = 0.3
 #: with the calibrated radius at d/δx 6 had one transient node at ρ 0.49 and ranged 0.68–1.3
 #: before and after it; the sub-grid-wall trial that blew up ran away through ρ 0.54 (step
 #: 1 200), 0.31 (9 500) and 0.13 (10 500) before its Mach check stopped it at D̄ 19–23. So the bar
-#: sits between the transient and the runaway
+#: sits between the transient and the runaway. It bounds the nodes a particle does not cover
+#: fully (B < 1): the interior nodes (B = 1) hold a neutral mode of the NEBB operator that the flow
+#: does not see (docs/design.md §8 item 13; solver/verification/psm_interior.py measures it)
 DENSITY_DEV_MAX = 0.8
 OVERLAP_MAX_D = 0.05
 
@@ -82,13 +86,6 @@ def density_deviation_max(rho_lu, solid) -> float:
     return 0.0 if k < 0 else float(dev.flat[k])
 
 
-def density_worst_node(rho_lu, solid) -> tuple[int, ...] | None:
-    """The fluid node (``solid`` == 0) farthest from ρ = 1 (a NaN first), as an index tuple;
-    None for an empty field."""
-    rho, _, k = _density_deviation(rho_lu, solid)
-    return None if k < 0 else tuple(int(i) for i in np.unravel_index(k, rho.shape))
-
-
 def psm_node_context(B: float) -> str:
     """Where a node lies with respect to the particles, from the PSM weight B the last step used
     there: inside a particle (B = 1, the node's populations are the particle's interior fluid,
@@ -98,17 +95,43 @@ def psm_node_context(B: float) -> str:
     return f"PSM weight B {B:.2f} there: {where}"
 
 
-def density_problem(rho_lu, solid, limit: float = DENSITY_DEV_MAX) -> str | None:
-    """'local fluid density … outside 1 ± …' for the fluid node (``solid`` == 0) farthest from
-    ρ = 1 when that is more than ``limit`` away (or NaN), else None; lattice units."""
-    rho, dev, k = _density_deviation(rho_lu, solid)
-    if k < 0:
+def density_failure(rho_lu, solid, limit: float = DENSITY_DEV_MAX,
+                    interior=None) -> tuple[str, tuple[int, ...]] | None:
+    """(diagnosis, node) of the density check, or None when it passes; lattice units.
+
+    'local fluid density … outside 1 ± …' for the fluid node (``solid`` == 0, not ``interior``)
+    farthest from ρ = 1 when that is more than ``limit`` away (or NaN); 'fluid density … inside a
+    particle is not positive' for an ``interior`` node (a particle covers it fully, B = 1) whose
+    density is ≤ 0 (or NaN). The interior nodes are left out of the bound: their density is a
+    neutral mode of the NEBB operator that does not change the flow (docs/design.md §8 item 13;
+    raised to 1.8 it settles at 1.36 and the flow through a sphere array differs by 9e-7,
+    :func:`solver.verification.psm_interior.interior_excess_response`), while a density ≤ 0 is
+    no fluid at all."""
+    rho = np.asarray(rho_lu, dtype=np.float64)
+    excluded = np.asarray(solid) != 0
+    if interior is not None:
+        interior = np.asarray(interior, dtype=bool) & ~excluded
+        if interior.any():
+            where = np.flatnonzero(interior)
+            vals = rho.reshape(-1)[where]
+            k = int(where[np.argmin(np.where(np.isnan(vals), -np.inf, vals))])
+            if not rho.flat[k] > 0:
+                node = tuple(int(i) for i in np.unravel_index(k, rho.shape))
+                return (f"fluid density {rho.flat[k]:.3g} at node {node} inside a particle is "
+                        "not positive (an instability of the particle's interior fluid)", node)
+        excluded = excluded | interior
+    _, dev, k = _density_deviation(rho, excluded)
+    if k < 0 or dev.flat[k] <= limit:
         return None
-    if not dev.flat[k] <= limit:
-        node = tuple(int(i) for i in np.unravel_index(k, dev.shape))
-        return (f"local fluid density {rho.flat[k]:.3g} at node {node} outside 1 ± {limit:g} "
-                "(an instability: the weakly compressible LBM no longer stands for the flow)")
-    return None
+    node = tuple(int(i) for i in np.unravel_index(k, dev.shape))
+    return (f"local fluid density {rho.flat[k]:.3g} at node {node} outside 1 ± {limit:g} "
+            "(an instability: the weakly compressible LBM no longer stands for the flow)", node)
+
+
+def density_problem(rho_lu, solid, limit: float = DENSITY_DEV_MAX, interior=None) -> str | None:
+    """:func:`density_failure`'s diagnosis alone (None when the check passes)."""
+    r = density_failure(rho_lu, solid, limit, interior)
+    return None if r is None else r[0]
 
 
 def max_overlaps(pos, radius: float, h: float, x_lo: float, x_hi: float,

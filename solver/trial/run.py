@@ -29,8 +29,8 @@ Each loop iteration (one LBM step):
    over W = ``clog_window_d`` d/⟨v⟩ while the channel is occupied);
 4. cheap health checks each step (finite particle state and hydrodynamic force, particle
    lattice Mach ≤ 0.3, no particle upstream of z = −d); full checks every ``health_every``
-   steps and at each sample: fluid NaN/Inf, lattice Mach > 0.3 and a node's |ρ − 1| > 0.8
-   (``Fluid.fields``), overlap
+   steps and at each sample: fluid NaN/Inf, lattice Mach > 0.3, |ρ − 1| > 0.8 at a node no particle covers
+   fully and ρ ≤ 0 at one a particle covers (``Fluid.fields``; design §8 item 13), overlap
    > 5 % d (pairs, walls, ridges), fluid mass drift > 1e-6 relative (1e-3 for f32); a failed check ends the
    trial as ``failed`` with the diagnosis (never an outcome);
 5. a sample (t, D̄, exits, ⟨v⟩, n) each time D̄ passes the next stop_D/200, or at the latest
@@ -254,10 +254,9 @@ class Trial:
         bad = _health.mach_problem(u_lu)
         if bad:
             raise _Failed("fluid " + bad)
-        bad = _health.density_problem(rho_lu, fl.solid)
-        if bad:                                    # say whether the node is a particle's interior
-            node = _health.density_worst_node(rho_lu, fl.solid)
-            raise _Failed(f"fluid {bad}; {_health.psm_node_context(float(B[node]))}")
+        bad = _health.density_failure(rho_lu, fl.solid, interior=interior)
+        if bad:                                    # say where the node is against the particles
+            raise _Failed(f"fluid {bad[0]}; {_health.psm_node_context(float(B[bad[1]]))}")
         lim = MASS_DRIFT_MAX[self.scene.precision]
         if not drift <= lim:
             raise _Failed(f"fluid mass drift {drift:.3g} exceeds {lim:g} (mass is conserved by "

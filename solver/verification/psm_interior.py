@@ -5,7 +5,11 @@ periodic L³ box, c 0.125, d/δx 10, BGK τ 1, Guo forcing, B2 weighting, linear
 rest and driven by a body force G ẑ. Lattice units. Measured: Noble & Torczynski's
 non-equilibrium bounce-back (NEBB) solid operator, the paper's, moves fluid mass from the free
 fluid into the sphere's interior at a steady rate, without bound; the superposition and SC3
-operators keep the interior density steady. lbmpy's NEBB (``PSMConfig(solid_collision=1)``, an
+operators keep the interior density steady. The excess is a neutral mode the flow does not see:
+raised by hand to 1.8, the interior density gives off part of it within ~20 steps, settles near
+1.36 and stays there, and the flow through the array is unchanged to 1e-6
+(:func:`interior_excess_response`); so the trials' density check leaves those nodes out of its
+bound (solver.trial.health.density_failure). lbmpy's NEBB (``PSMConfig(solid_collision=1)``, an
 implementation written elsewhere) moves mass into the interior too, at a lower rate; the two codes
 differ only in how the body force enters the partly covered nodes (lbmpy scales the Guo terms by
 1 − B; :mod:`solver.verification.lbmpy_psm`). Total
@@ -17,8 +21,8 @@ interior density the same way, fastest next to walls and ridges; the trials' hea
 is inside a particle) show it. docs/design.md §8 item 13 has the numbers from the trials.
 
 :func:`interior_mass_rate` measures one operator; :func:`psm_interior_cases` gives the records:
-NEBB reported (the method's, with lbmpy's rate beside it when lbmpy is installed), superposition
-and SC3 checked bounded.
+NEBB reported (the method's, with lbmpy's rate beside it when lbmpy is installed), the NEBB
+interior excess checked passive, superposition and SC3 checked bounded.
 """
 from __future__ import annotations
 
@@ -33,6 +37,11 @@ from solver.verification.sphere_array import sphere_array_box
 G_INTERIOR = 3e-5
 #: bounded: |Δ⟨ρ⟩_interior| over the second half of the run, absolute (NEBB's is ~1e-4 there)
 BOUNDED_TOL = 1e-6
+#: the interior density a paper-tier trial failed at (docs/design.md §8 item 13)
+EXCESS_SCALE = 1.8
+#: passive: |relative change of the mass flux| after an interior excess has relaxed; 1 % of the
+#: 1 % bar a change of the nominal drag is held to (issue 12's regression test); measured 9e-7
+PASSIVE_TOL = 1e-4
 
 
 def _sphere(c: float, resolution: float, tau: float):
@@ -96,10 +105,62 @@ def lbmpy_interior_mass_rate(c: float = 0.125, resolution: float = 10, tau: floa
     return out
 
 
+def interior_excess_response(scale: float = EXCESS_SCALE, settle: int = 4000, after: int = 4000,
+                             c: float = 0.125, resolution: float = 10, tau: float = 1.0,
+                             G: float = G_INTERIOR) -> dict:
+    """What an interior density excursion does to the flow (NEBB; docs/design.md §8 item 13).
+
+    Two copies of the fixed sphere of :func:`interior_mass_rate` run ``settle`` steps to the
+    steady flow; then the populations of the sphere's B = 1 nodes in one copy are multiplied by
+    ``scale`` (density × scale, same velocity) and both run ``after`` steps more. Measured: the
+    mass flux ⟨ρ u_z⟩ over the nodes outside the interior, whose ratio to the driving force is
+    the array's drag coefficient (the force on the sphere itself is fixed by the box's momentum
+    balance, so it says nothing here); its relative change at the end and its largest over the
+    first 100 steps after the kick (the transient); the interior's mean density just after the
+    kick and at the end, and the change over the last half (a neutral mode stays where it
+    settles, neither relaxing to 1 nor growing); the free fluid's mean density at the end (the
+    box is small: the mass the interior gives off raises it). Lattice units."""
+    L, a, eps, B, us = _sphere(c, resolution, tau)
+    inside, free = B >= 1.0 - 1e-12, B == 0
+
+    def box():
+        fl = Fluid((L, L, L), tau, collision="bgk", body_force=(0.0, 0.0, G), psm=True,
+                   solid_operator="nebb")
+        fl.set_psm(eps=eps, us=us)
+        fl.step(settle + settle % 2)       # even: the natural layout, the populations in place
+        return fl
+
+    def flux(fl):
+        rho, u = fl.fields()
+        return float((rho * u[2])[~inside].mean()), float(rho[inside].mean()), float(rho[free].mean())
+
+    ref, kick = box(), box()
+    for f in kick.f:
+        f[inside] *= scale
+    rho_kicked = flux(kick)[1]
+    transient = 0.0
+    for _ in range(50):                    # the first 100 steps after the kick
+        ref.step(2), kick.step(2)
+        transient = max(transient, abs(flux(kick)[0] / flux(ref)[0] - 1))
+    for fl in (ref, kick):
+        fl.step(after // 2 - 100)
+    half = flux(kick)[1]
+    for fl in (ref, kick):
+        fl.step(after - after // 2)
+    (j0, _, _), (j1, rin, rfree) = flux(ref), flux(kick)
+    return {"flux_rel_change": float(j1 / j0 - 1), "flux_transient_max": transient,
+            "rho_interior_kicked": rho_kicked, "rho_interior_end": rin,
+            "rho_interior_drift_last_half": rin - half, "rho_free_end": rfree,
+            "scale": scale, "settle": settle, "after": after, "L": L, "a": a,
+            "n_interior": int(inside.sum())}
+
+
 @register("lbm", quick=False)
 def psm_interior_cases(steps: int = 20_000, G: float = G_INTERIOR) -> list[Record]:
     """NEBB: reported, value = interior density rate per step, reference = lbmpy's NEBB rate
-    (NaN without lbmpy). Superposition and SC3: value = |Δ⟨ρ⟩_interior| over the second half,
+    (NaN without lbmpy); NEBB passive: value = |relative change of the mass flux| after an
+    interior excess ×:data:`EXCESS_SCALE` relaxed, reference 0, tolerance :data:`PASSIVE_TOL`.
+    Superposition and SC3: value = |Δ⟨ρ⟩_interior| over the second half,
     reference 0, tolerance :data:`BOUNDED_TOL` absolute."""
     ours = interior_mass_rate("nebb", G=G, steps=steps)
     theirs = lbmpy_interior_mass_rate(G=G, steps=steps)
@@ -113,6 +174,17 @@ def psm_interior_cases(steps: int = 20_000, G: float = G_INTERIOR) -> list[Recor
               f"per step (free fluid {ours['slope_free']:+.3g})"
               + (f"; lbmpy's NEBB {ref:+.3g} ({ratio:.2f}x)" if theirs else "; lbmpy not installed")
               + ": the method's, unbounded"))]
+    r = interior_excess_response(G=G)
+    v = abs(r["flux_rel_change"])
+    recs.append(Record(
+        "psm_interior_excess_passive_nebb", "lbm", v, 0.0, PASSIVE_TOL,
+        "|relative change of the mass flux| after an interior excess relaxed", bool(v <= PASSIVE_TOL),
+        {**r, "G": G},
+        note=(f"interior density x{r['scale']:g} (to {r['rho_interior_kicked']:.2f}) settles at "
+              f"{r['rho_interior_end']:.3f} and then moves only at the method's drift "
+              f"({r['rho_interior_drift_last_half']:+.1e} over the last {r['after'] // 2} steps"
+              f"); the flow through the array changes by {r['flux_rel_change']:+.1e} "
+              f"(transient up to {r['flux_transient_max']:.1e}): the flow does not see it")))
     for op in ("superposition", "sc3"):
         r = interior_mass_rate(op, G=G, steps=steps)
         v = abs(r["delta_interior"])
