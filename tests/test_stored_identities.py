@@ -9,7 +9,9 @@ from clogcampaign.expand import trials
 from clogcampaign.spec import load_campaign
 
 RECORDS = Path(__file__).resolve().parents[1] / "records"
-STORES = sorted(p for p in RECORDS.glob("*") if (p / "campaign.yaml").is_file())
+# stores with records (a store whose first trial is still running has none yet)
+STORES = sorted(p for p in RECORDS.glob("*")
+                if (p / "campaign.yaml").is_file() and any((p / "trials").glob("*.json")))
 
 
 @pytest.mark.parametrize("store", STORES, ids=[p.name for p in STORES])
@@ -17,5 +19,4 @@ def test_committed_records_are_planned_trials_of_their_campaign(store):
     spec, _ = load_campaign(store / "campaign.yaml")
     planned = {t.trial_id for t in trials(spec)}
     stored = {p.stem for p in (store / "trials").glob("*.json")}
-    assert stored, f"{store.name}: no committed records"
     assert stored <= planned, f"{store.name}: records no longer planned: {sorted(stored - planned)}"
