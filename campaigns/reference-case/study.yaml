@@ -119,6 +119,23 @@ sections:
     note: >
       Ridges 2 d long: each constriction of aperture w − a is twice as long, so a particle pair
       spends twice the distance at the narrowest gap.
+  - title: "Ablation: ridge length 2 d instead of 1 d (screening, snapped w/d 1.833), φ̄ 0.07"
+    store: records/reference-case-ablation-ridge-length-2-phi0.07
+    note: >
+      The ridge-length ablation at φ̄ 0.07, where this solver's rule did not clog in 3 of 3
+      screening trials (at φ̄ 0.14 nearly every trial clogs, so an ablation that raises P cannot
+      show there). Paired with the screening φ̄ 0.07 section. A triangular profile has no
+      ablation: at the screening and paper tiers the ridge is one node high, so a stair-cased
+      triangle is no ridge shape at all, and sub-grid walls take rectangular ridges only.
+  - title: "Ablation: injected particles start at rest (screening, snapped w/d 1.833), φ̄ 0.07"
+    store: records/reference-case-ablation-snapped-inject-at-rest-phi0.07
+    note: >
+      The injection ablation at φ̄ 0.07, paired with the screening φ̄ 0.07 section.
+  - title: "Ablation: calibrated hydrodynamic radius R + ΔR (screening numerics, snapped w/d 1.833), φ̄ 0.07"
+    store: records/reference-case-ablation-snapped-calibrated-radius-phi0.07
+    note: >
+      The hydrodynamic-radius ablation at φ̄ 0.07 (d/δx 6, BGK τ 1, the lattice spheres mapped
+      with R + ΔR so their drag matches Zick & Homsy), paired with the screening φ̄ 0.07 section.
 comparisons:
   - label: "paper tier: the paper's code's sharing rule vs this solver's, w/d 1.8"
     a: {store: records/reference-case-paper}
@@ -167,3 +184,12 @@ comparisons:
   - label: "ridge length 2 d vs 1 d (screening, snapped w/d 1.833)"
     a: {store: records/reference-case-width-screening, select: {w_d: 1.8}}
     b: {store: records/reference-case-ablation-ridge-length-2}
+  - label: "ridge length 2 d vs 1 d (screening, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-screening-phi0.07}
+    b: {store: records/reference-case-ablation-ridge-length-2-phi0.07}
+  - label: "injected at rest vs at the local fluid velocity (screening, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-screening-phi0.07}
+    b: {store: records/reference-case-ablation-snapped-inject-at-rest-phi0.07}
+  - label: "calibrated hydrodynamic radius vs nominal (screening numerics, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-screening-phi0.07}
+    b: {store: records/reference-case-ablation-snapped-calibrated-radius-phi0.07}
