@@ -323,6 +323,39 @@ class CoupledSystem:
         self.n_steps += 1
         return removed
 
+    def force_probe(self, method: str) -> tuple[np.ndarray, np.ndarray]:
+        """(force, torque) per present particle, SI, (n_live, 3) each, that one coupled LBM step
+        from the present state gives when the particles are mapped with ``method`` (:data:`METHODS`),
+        with the state left as it was: populations, parity, time and map restored, the DEM not
+        stepped. A diagnostic that compares sharing rules on one state, e.g. a deposit
+        (docs/design.md §8 item 12); the trajectory after a probe is the one without it."""
+        if method not in METHODS:
+            raise ParameterError("mapping", f"must be one of {sorted(METHODS)}, got {method!r}")
+        fluid, s = self.fluid, self.dem.state
+        live = np.flatnonzero(s.alive)
+        if self._map_on_fluid:              # only between a scatter and its gather
+            raise RuntimeError("force_probe needs a state between steps")
+        saved = (fluid._buf.copy(), fluid.parity, fluid.time, self.method, self._map,
+                 self.coupler._last)
+        F_lu = T_lu = np.zeros((0, 3))
+        try:
+            self._map = None
+            self.method = method
+            self._map_and_scatter(s, live)
+            fluid.step(1)
+            if len(live):
+                F_lu, T_lu = self._gather(live)
+            if self._map is not None:
+                self.coupler.forget(self._map)
+        finally:
+            if self._map_on_fluid:
+                self.coupler.clear(self._map, fluid.B, fluid.us)
+            fluid._buf[...] = saved[0]
+            fluid.parity, fluid.time, self.method, self._map = saved[1:5]
+            self.coupler._last = saved[5]
+            self._map_on_fluid = False
+        return F_lu * self.units.force_scale, T_lu * self.units.torque_scale
+
     # ------------------------------------------------------------------ checkpoint
     def state_dict(self) -> dict:
         """Everything that determines the future (bit-exact): populations, parity and time of

@@ -1,0 +1,43 @@
+"""CoupledSystem.force_probe (docs/design.md §8 item 12): one step's hydrodynamic force under
+another sharing rule from the same state, with the state left as it was."""
+import numpy as np
+import pytest
+
+from solver import Scene
+from solver.trial.run import Trial
+
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
+
+FLOW = dict(w_d=2.0, phi=0.2, St=0.3, resolution=6, h_d=4.0, l_d=8.0, ridge_count=1, stop_D=1.0)
+
+
+def _state(tr):
+    s = tr.system.dem.state
+    return (tr.system.fluid._buf.copy(), s.position.copy(), s.velocity.copy(),
+            tr.system.hydro_force_si.copy())
+
+
+def test_probe_leaves_the_trajectory_bit_identical_and_the_linear_probe_is_the_step():
+    """From the same state at the end of a short trial: probing with tclb and linear, then 20 steps,
+    gives populations, positions, velocities and forces bit-identical to 20 steps without the
+    probes; the linear probe's force equals the force the next real step gathers, bit for bit;
+    tclb's forces differ from it (its reach and sharing rule are another map)."""
+    runs = []
+    for probe in (False, True):
+        tr = Trial(Scene(**FLOW), 7)
+        assert tr.run().status == "done"
+        if probe:
+            F_lin, _ = tr.system.force_probe("linear")
+            F_tclb, _ = tr.system.force_probe("tclb")
+            assert tr.system.psm_weight().max() == 1.0     # the last step's map is still there
+        tr.system.step(1)
+        F_step = tr.system.hydro_force_si[np.flatnonzero(tr.system.dem.state.alive)].copy()
+        tr.system.step(19)
+        runs.append((_state(tr), F_step))
+        if probe:
+            assert np.array_equal(F_lin, F_step)
+            assert F_tclb.shape == F_lin.shape and not np.allclose(F_tclb, F_lin, rtol=1e-3, atol=0.0)
+    (a, fa), (b, fb) = runs
+    assert all(np.array_equal(x, y) for x, y in zip(a, b)) and np.array_equal(fa, fb)
+    with pytest.raises(Exception, match="mapping"):
+        Trial(Scene(**FLOW), 3).system.force_probe("nearest")

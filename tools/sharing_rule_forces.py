@@ -1,0 +1,83 @@
+#!/usr/bin/env python
+"""The hydrodynamic force each particle of a running trial's checkpoint gets under this solver's
+PSM sharing rule (mapping linear) and under the paper's code's (mapping tclb), from the same
+state: one coupled LBM step each (solver.coupling.system.CoupledSystem.force_probe), the DEM
+not stepped. Grouped by whether a particle is stationary (speed below the clog criterion's 1 %
+of the channel's mean velocity) and by its contacts (neighbours within 1.02 d). docs/design.md
+§8 item 12 quotes its output on a paper-tier deposit.
+
+    NUMBA_NUM_THREADS=1 .venv/bin/python tools/sharing_rule_forces.py STORE [--json OUT]
+
+STORE: a campaign store with one checkpoint (records/<store>/checkpoints/*.ckpt).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from clogcampaign.expand import trials                      # noqa: E402
+from clogcampaign.models.lbm_dem import build_scene         # noqa: E402
+from clogcampaign.spec import load_campaign                  # noqa: E402
+from solver.trial import checkpoint as ck                   # noqa: E402
+from solver.trial.run import Trial                          # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("store", type=Path)
+    ap.add_argument("--json", type=Path)
+    a = ap.parse_args()
+    spec, _ = load_campaign(a.store / "campaign.yaml")
+    (ckpt,) = sorted((a.store / "checkpoints").glob("*.ckpt"))
+    (t,) = [x for x in trials(spec) if x.trial_id == ckpt.stem]
+    tr = Trial(build_scene(spec, t.point.params), t.seed)
+    tr.load_state_dict(ck.loads(ckpt.read_bytes()))
+    s = tr.system.dem.state
+    live = np.flatnonzero(s.alive)
+    F = {rule: tr.system.force_probe(rule)[0] for rule in ("linear", "tclb")}
+    d, h = tr.d, tr.region.h
+    pos = s.position[live].copy()
+    pos[:, 1] %= h
+    tree = cKDTree(pos - [pos[:, 0].min(), 0, pos[:, 2].min()] + [0, 0, 0],
+                   boxsize=[np.ptp(pos[:, 0]) + 4 * d, h, np.ptp(pos[:, 2]) + 4 * d])
+    contacts = np.array([len(tree.query_ball_point(p, 1.02 * d)) - 1 for p in
+                         pos - [pos[:, 0].min(), 0, pos[:, 2].min()]])
+    speed = np.linalg.norm(s.velocity[live], axis=1)
+    v_mean = float(tr.v_ref)
+    stationary = speed < tr.scene.v_stop_frac * v_mean
+    out = {"store": str(a.store), "trial": t.trial, "params": t.point.params, "step": tr.step_no,
+           "next_D": float(tr.next_D), "particles": int(len(live)),
+           "groups": []}
+    for name, m in (("stationary", stationary), ("moving", ~stationary)):
+        for k, sel in (("0", contacts == 0), ("1", contacts == 1), ("2", contacts == 2),
+                       (">=3", contacts >= 3)):
+            sel = m & sel
+            if not sel.any():
+                continue
+            fl, ft = F["linear"][sel], F["tclb"][sel]
+            out["groups"].append({
+                "group": name, "contacts": k, "n": int(sel.sum()),
+                "Fz_linear": float(fl[:, 2].sum()), "Fz_tclb": float(ft[:, 2].sum()),
+                "Fz_ratio": float(ft[:, 2].sum() / fl[:, 2].sum()),
+                "F_ratio_median": float(np.median(np.linalg.norm(ft, axis=1)
+                                                  / np.linalg.norm(fl, axis=1)))})
+    out["Fz_ratio_all"] = float(F["tclb"][:, 2].sum() / F["linear"][:, 2].sum())
+    print(f"{a.store} trial {t.trial} {t.point.params}: step {tr.step_no}, {len(live)} particles, "
+          f"{int(stationary.sum())} stationary; Σ F_z tclb / linear {out['Fz_ratio_all']:.3f}")
+    for g in out["groups"]:
+        print(f"  {g['group']:10s} contacts {g['contacts']:>3s}: n {g['n']:4d}  Σ F_z linear "
+              f"{g['Fz_linear']:+.3e} N, tclb {g['Fz_tclb']:+.3e} N, ratio {g['Fz_ratio']:.3f}; "
+              f"median |F| ratio {g['F_ratio_median']:.3f}")
+    if a.json:
+        a.json.write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
