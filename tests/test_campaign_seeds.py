@@ -66,8 +66,9 @@ def test_clog_trial_takes_the_campaign_trials_seed_under_point_seeds(tmp_path):
 
 
 def test_tclb_mapping_is_a_late_key_paired_on_the_same_seeds_and_cpu_only():
-    """scene.mapping: linear (default) leaves every identity as it was; tclb is a different trial
-    on the same seeds, reaches the solver's Scene, and is refused with backend cuda."""
+    """scene.mapping: linear (default) leaves every identity as it was; tclb and tclb_split are
+    different trials on the same seeds, reach the solver's Scene, and are refused with backend
+    cuda."""
     import pytest
     from clogcampaign.errors import CampaignError
     from solver.trial.run import Scene
@@ -78,8 +79,14 @@ def test_tclb_mapping_is_a_late_key_paired_on_the_same_seeds_and_cpu_only():
     assert [t.trial_id for t in lin] == [t.trial_id for t in _trials(10, "seeds: point")]
     assert all(x.trial_id != y.trial_id and x.seed == y.seed for x, y in zip(lin, tc))
     assert Scene.from_campaign(tc[0].point.params, spec.scene).mapping == "tclb"
-    with pytest.raises(CampaignError, match="scene.mapping"):
-        parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: tclb, backend: cuda"))
+    split = parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: tclb_split"))
+    ts = trials(split)
+    assert all(x.trial_id not in (y.trial_id, z.trial_id) and x.seed == y.seed
+               for x, y, z in zip(ts, lin, tc))
+    assert Scene.from_campaign(ts[0].point.params, split.scene).mapping == "tclb_split"
+    for m in ("tclb", "tclb_split"):
+        with pytest.raises(CampaignError, match="scene.mapping"):
+            parse_campaign(base.replace("stop_D: 10", f"stop_D: 10, mapping: {m}, backend: cuda"))
     with pytest.raises(CampaignError, match="scene.mapping"):
         parse_campaign(base.replace("stop_D: 10", "stop_D: 10, mapping: exact"))
 

@@ -552,3 +552,36 @@ def test_tclb_rule_reach_plain_mean_and_whole_node_force():
     assert not np.allclose(f.sum(0), Ff[once].sum(0), rtol=1e-6)     # the shared nodes twice
     cp.clear(m, B, us)
     assert not B.any() and not us.any() and not cp.eps_sum.any() and not cp._count.any()
+
+
+def test_tclb_split_keeps_tclb_reach_and_velocity_and_counts_the_force_once():
+    """mapping "tclb_split" (the ablation that isolates tclb's force count): for a close pair
+    (gap 0.5) B and u_s are bit-identical to "tclb"'s (its reach and plain-mean velocity); each
+    entry's share is ε_p / Σε (0 where the particle does not cover the node), so the pair's
+    forces add to the covered nodes' force counted once (≤ 1e-12 relative), as "linear"'s do."""
+    tau, R = 1.0, 3.5
+    F = np.random.default_rng(6).standard_normal(GRID.shape + (3,))
+    pos = np.array([[9.0, 10.0, 8.0], [9.0, 10.0, 15.5]])
+    vel = np.array([[0.0, 0.0, 1e-3], [0.0, 0.0, 3e-3]])
+    got = {}
+    for method in ("tclb", "tclb_split", "linear"):
+        cp = Coupler(GRID, tau)
+        m = build_node_map(pos, R, GRID, method=method)
+        B, us = _fields(GRID)
+        cp.scatter(m, vel, np.zeros((2, 3)), B, us)
+        got[method] = (B.copy(), us.copy(), cp.gather(m, F)[0], m)
+        cp.clear(m, B, us)
+        assert not B.any() and not us.any() and not cp.eps_sum.any()
+    (Bt, ut, ft, mt), (Bs, us_, fs, ms) = got["tclb"], got["tclb_split"]
+    assert np.array_equal(Bt, Bs) and np.array_equal(ut, us_)
+    assert np.array_equal(mt.node, ms.node) and np.array_equal(mt.eps, ms.eps)
+    Bf, Ff = Bs.reshape(-1), F.reshape(-1, 3)
+    covered = np.unique(ms.node[Bf[ms.node] > 0])
+    assert np.allclose(fs.sum(0), Ff[covered].sum(0), rtol=1e-12, atol=0)
+    assert np.allclose(fs.sum(0), got["linear"][2].sum(0), rtol=1e-12, atol=0)
+    assert not np.allclose(ft.sum(0), fs.sum(0), rtol=1e-6, atol=0)
+    sums = np.zeros(GRID.size)
+    np.add.at(sums, ms.node, ms.eps)
+    sel = ms.eps > 0
+    assert np.allclose(ms.share[sel], ms.eps[sel] / sums[ms.node[sel]], rtol=1e-15)
+    assert np.all(ms.share[ms.eps == 0] == 0)

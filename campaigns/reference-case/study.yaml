@@ -139,6 +139,14 @@ sections:
     note: >
       The hydrodynamic-radius ablation at φ̄ 0.07 (d/δx 6, BGK τ 1, the lattice spheres mapped
       with R + ΔR so their drag matches Zick & Homsy), paired with the screening φ̄ 0.07 section.
+  - title: "Ablation: the paper's code's reach and solid velocity, the force counted once (mapping tclb_split; screening, snapped w/d 1.833), φ̄ 0.07"
+    store: records/reference-case-ablation-snapped-tclb-split-phi0.07
+    note: >
+      Which part of the paper's code's sharing rule clogs the φ̄ 0.07 trials? This rule keeps
+      its reach (every particle within R + √3 of a node takes part) and its plain-mean solid
+      velocity, and splits the node force by ε share as this solver does, so no force is counted
+      twice (docs/design.md §8 item 12). Paired with the screening φ̄ 0.07 section and with the
+      tclb section at φ̄ 0.07.
 comparisons:
   - label: "paper tier: the paper's code's sharing rule vs this solver's, w/d 1.8"
     a: {store: records/reference-case-paper}
@@ -196,3 +204,9 @@ comparisons:
   - label: "calibrated hydrodynamic radius vs nominal (screening numerics, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-screening-phi0.07}
     b: {store: records/reference-case-ablation-snapped-calibrated-radius-phi0.07}
+  - label: "the paper's code's reach and velocity with the force counted once vs this solver's rule (screening, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-screening-phi0.07}
+    b: {store: records/reference-case-ablation-snapped-tclb-split-phi0.07}
+  - label: "the paper's code's rule vs the same with the force counted once (screening, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-ablation-snapped-tclb-split-phi0.07}
+    b: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07}

@@ -102,11 +102,12 @@ class SceneSpec(_Strict):
     inject_velocity: Literal["fluid", "rest"] = Field(_Scene.inject_velocity, description=(
         "a new particle's velocity: fluid (the ε-weighted local fluid velocity) or rest (an "
         "ablation of the injection rule; the paper says only 'added constantly')"))
-    mapping: Literal["linear", "tclb"] = Field(_Scene.mapping, description=(
+    mapping: Literal["linear", "tclb", "tclb_split"] = Field(_Scene.mapping, description=(
         "particles onto nodes: linear (the linear ε, ε-weighted solid velocity, force split by "
-        "ε share) or tclb (the paper's own code's rule: every particle within R + √3 of a node "
+        "ε share), tclb (the paper's own code's rule: every particle within R + √3 of a node "
         "takes part, plain mean velocity, each gets the node's whole force; an ablation, cpu "
-        "backend only)"))
+        "backend only) or tclb_split (tclb's reach and velocity, the force split by ε share: "
+        "an ablation of tclb's force count, cpu only)"))
     clog_window_d: float = Field(_Scene.clog_window_d, gt=0, description=(
         "the clog criterion's window, in d/<v>: clogged after that long with no exit and the "
         "moving front advancing < 1 d (solver.trial.progress; the paper gives no window). A "
@@ -155,11 +156,11 @@ class SceneSpec(_Strict):
                     "{given} is refused under fidelity: {tier} (a named tier keeps the paper's "
                     "PSM, B2 + nebb); use fidelity: custom",
                     {"field": k, "given": getattr(self, k), "tier": self.fidelity})
-        if self.mapping == "tclb" and self.backend != "cpu":
+        if self.mapping in ("tclb", "tclb_split") and self.backend != "cpu":
             raise PydanticCustomError(
-                "tclb_backend", "tclb runs on the cpu backend only (its sharing rule has no cuda "
+                "tclb_backend", "{mapping} runs on the cpu backend only (its sharing rule has no cuda "
                 "kernel); allowed with backend {backend}: linear",
-                {"field": "mapping", "backend": self.backend})
+                {"field": "mapping", "backend": self.backend, "mapping": self.mapping})
         if self.collision == "bgk" and self.tau != 1.0:
             # BGK's wall location and viscosity-dependent error are tau dependent; docs/design.md
             # §4 uses TRT for tau != 1.

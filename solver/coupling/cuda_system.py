@@ -28,9 +28,9 @@ class CudaCoupledSystem(CoupledSystem):
     def __init__(self, fluid, dem, units, **kw):
         if getattr(fluid, "backend", "cpu") != "cuda":
             raise ParameterError("fluid", "CudaCoupledSystem needs a CudaFluid")
-        if kw.get("method", "linear") == "tclb":
-            raise ParameterError("mapping", "'tclb' (the paper's code's sharing rule, an ablation) "
-                                            "runs on the cpu backend only")
+        if kw.get("method", "linear") in ("tclb", "tclb_split"):
+            raise ParameterError("mapping", f"{kw['method']!r} (the paper's code's sharing rule, "
+                                            "an ablation) runs on the cpu backend only")
         super().__init__(fluid, dem, units, **kw)
         S = fluid.S
         self._eps_sum = cuda.to_device(np.zeros(S))

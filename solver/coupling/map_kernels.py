@@ -318,13 +318,14 @@ def _scatter_all(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, 
 
 @njit(cache=True)
 def _scatter_tclb(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz, pz, vel, omg,
-                  tau, weighting, eps_field, count, B, us, ns, cs, share):
+                  tau, weighting, eps_field, count, B, us, ns, cs, share, split=False):
     """The sharing rule of the paper's own PSM code (TCLB ``models/particles/d3q27_PSM``, read
     2026-12-24; an ablation, docs/design.md §8): every particle whose centre lies within R + √3
     of a node takes part there, covering it or not. B = B(min(Σε, 1)); the solid velocity is the
     plain mean of their velocities v + ω × r (not ε-weighted); each of them receives the node's
     whole force (share 1 wherever Σε > 0, so forces at shared nodes count once per particle).
-    Serial. ``count`` (flat, grid.size, zero on entry) is zero again on return; the workspace
+    With ``split`` (mapping "tclb_split") the force is split by ε share instead, ε_p / Σε, as
+    :func:`_scatter_all` does, so it counts once. Serial. ``count`` (flat, grid.size, zero on entry) is zero again on return; the workspace
     ``eps_field`` is cleared with B and u_s (the map's ``near`` flags are all 1)."""
     n = seg_ptr.shape[0] - 1
     for p in range(n):                       # Σε and the number of particles per node
@@ -350,7 +351,7 @@ def _scatter_tclb(seg_ptr, seg_base, seg_k0, seg_len, seg_start, seg_d, eps, nz,
                 if es <= 0.0:
                     share[e0 + q] = 0.0
                     continue
-                share[e0 + q] = 1.0
+                share[e0 + q] = eps[e0 + q] / es if split else 1.0
                 rz = rz0 + q
                 c = count[m]
                 us[m * ns] += (vel[p, 0] + omg[p, 1] * rz - omg[p, 2] * ry) / c

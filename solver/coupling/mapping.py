@@ -51,7 +51,9 @@ minimum-image displacement from that centre.
 ``method="tclb"`` (an ablation): the paper's own code's rule. Every particle whose centre lies
 within R + √3 of a node takes part there, whatever its ε. u_s is the plain mean of their
 velocities, and each of them gets the node's whole F_n, so Σ_particles F_p ≥ Σ_nodes F_n
-(:func:`_scatter_tclb`).
+(:func:`_scatter_tclb`). ``method="tclb_split"`` (an ablation of that ablation): the same reach
+and solid velocity, the force split by ``share_p = ε_p / Σ ε_q`` as in "linear", so it is
+counted once: what is left of the paper's code's rule without its force count.
 
 Typical step (the join), with ``fluid = solver.lbm.fluid.Fluid(..., psm=True)`` whose ``B``
 (nx, ny, nz), ``us`` and ``force`` (3, nx, ny, nz) are taken in place::
@@ -77,6 +79,8 @@ from .map_kernels import (  # noqa: F401  (the kernels, re-exported)
     _clear_fields)
 
 METHODS = EPS_METHODS
+#: the methods with the paper's code's reach and plain-mean solid velocity (:func:`_scatter_tclb`)
+TCLB_METHODS = ("tclb", "tclb_split")
 
 
 @dataclass(frozen=True)
@@ -227,7 +231,7 @@ def build_node_map(pos_lu, radius_lu, grid: NodeGrid, *, method: str = "linear",
             raise ParameterError("coupling.wall_lines", f"must be uint8 of shape ({grid.nx * grid.ny},)")
     out = _build(pos, rad, int(grid.nx), int(grid.ny), int(grid.nz), float(grid.o_x),
                  bool(grid.periodic_z), METHODS[method], int(n_sub), mask, use_mask, wl)
-    if method == "tclb":           # every particle takes part in the shared-node passes
+    if method in TCLB_METHODS:     # every particle takes part in the shared-node passes
         near = np.ones(n, dtype=np.uint8)
     else:
         near = _near_flags(pos, rad, METHODS[method], int(grid.ny), int(grid.nz), bool(grid.periodic_z))
@@ -294,12 +298,12 @@ class Coupler:
         omg = np.ascontiguousarray(omega_lu, dtype=np.float64).reshape(n, 3)
         Bf = _flat_scalar(B, self.grid, "B")
         usf, ns, cs = _flat_vector(u_s, self.grid, "u_s")
-        if nmap.method == METHODS["tclb"]:
+        if nmap.method in (METHODS["tclb"], METHODS["tclb_split"]):
             if self._count is None:
                 self._count = np.zeros(self.grid.size)
             _scatter_tclb(*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, vel, omg, self.tau,
                           self._weighting_code, self.eps_sum, self._count, Bf, usf, ns, cs,
-                          nmap.share)
+                          nmap.share, nmap.method == METHODS["tclb_split"])
         else:
             _scatter_all(*_segs(nmap), nmap.eps, nmap.nz, nmap.periodic_z, nmap.near, vel, omg,
                          self.tau, self._weighting_code, self.eps_sum, Bf, usf, ns, cs, nmap.share)

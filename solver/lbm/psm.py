@@ -68,8 +68,9 @@ LINEAR_A = 0.084
 #: ε methods by name: the linear approximation (production), n³ sub-sampling (verification), and
 #: "tclb": the linear ε with the paper's own code's reach and sharing rule (an ablation; the
 #: mapping visits nodes within R + √3 and :func:`solver.coupling.map_kernels._scatter_tclb`
-#: documents the rule)
-EPS_METHODS = {"linear": 0, "exact": 1, "tclb": 2}
+#: documents the rule); "tclb_split": that reach and plain-mean solid velocity with the force split
+#: by ε share as in "linear" (an ablation that isolates the rule's force count)
+EPS_METHODS = {"linear": 0, "exact": 1, "tclb": 2, "tclb_split": 3}
 _HALF_DIAG = 0.8660254037844386   # √3/2: half the diagonal of a unit cell
 #: TCLB's reach (``models/particles/d3q27_PSM``): a particle takes part at every node whose centre
 #: lies within R + √3 of its centre (its surface within √3 δx of the node)
@@ -128,8 +129,8 @@ def eps_node(dx, dy, dz, R, method, nsub):
 @njit(cache=True)
 def visit_radius(R, method):
     """Radius about a sphere's centre beyond which no node centre has ε > 0 (lattice units):
-    R + ½ − 0.084/R for the linear ε, R + √3/2 for the sub-sampled one; for "tclb" the radius of
-    the nodes a particle takes part in, R + √3 (its ε is 0 beyond R + ½ − 0.084/R)."""
+    R + ½ − 0.084/R for the linear ε, R + √3/2 for the sub-sampled one; for "tclb" and
+    "tclb_split" the radius of the nodes a particle takes part in, R + √3 (its ε is 0 beyond R + ½ − 0.084/R)."""
     if method == 0:
         return R + 0.5 - LINEAR_A / R
     return R + _HALF_DIAG if method == 1 else R + TCLB_REACH

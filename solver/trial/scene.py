@@ -142,8 +142,9 @@ class Scene:
         if self.precision not in ("f64", "f32"):
             raise ParameterError("precision", f"must be 'f64' or 'f32', got {self.precision!r}")
         _backend.check_name(self.backend)
-        if self.mapping not in ("linear", "exact", "tclb"):
-            raise ParameterError("mapping", f"must be 'linear', 'exact' or 'tclb', got {self.mapping!r}")
+        if self.mapping not in ("linear", "exact", "tclb", "tclb_split"):
+            raise ParameterError("mapping", f"must be 'linear', 'exact', 'tclb' or 'tclb_split', "
+                                            f"got {self.mapping!r}")
         if self.inject_velocity not in ("fluid", "rest"):
             raise ParameterError("inject_velocity", f"must be 'fluid' or 'rest', got {self.inject_velocity!r}")
         if self.init_flow not in ("poiseuille", "rest"):
