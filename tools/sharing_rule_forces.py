@@ -1,6 +1,7 @@
 #!/usr/bin/env python
 """The hydrodynamic force each particle of a running trial's checkpoint gets under this solver's
-PSM sharing rule (mapping linear) and under the paper's code's (mapping tclb), from the same
+PSM sharing rule (mapping linear), under the paper's code's (mapping tclb) and under tclb with the
+force split by ε share (tclb_split), from the same
 state: one coupled LBM step each (solver.coupling.system.CoupledSystem.force_probe), the DEM
 not stepped. Grouped by whether a particle is stationary (speed below the clog criterion's 1 %
 of the channel's mean velocity) and by its contacts (neighbours within 1.02 d). docs/design.md
@@ -40,7 +41,7 @@ def main() -> int:
     tr.load_state_dict(ck.loads(ckpt.read_bytes()))
     s = tr.system.dem.state
     live = np.flatnonzero(s.alive)
-    F = {rule: tr.system.force_probe(rule)[0] for rule in ("linear", "tclb")}
+    F = {rule: tr.system.force_probe(rule)[0] for rule in ("linear", "tclb", "tclb_split")}
     d, h = tr.d, tr.region.h
     pos = s.position[live].copy()
     pos[:, 1] %= h
@@ -60,19 +61,23 @@ def main() -> int:
             sel = m & sel
             if not sel.any():
                 continue
-            fl, ft = F["linear"][sel], F["tclb"][sel]
+            fl, ft, fs = F["linear"][sel], F["tclb"][sel], F["tclb_split"][sel]
             out["groups"].append({
                 "group": name, "contacts": k, "n": int(sel.sum()),
                 "Fz_linear": float(fl[:, 2].sum()), "Fz_tclb": float(ft[:, 2].sum()),
                 "Fz_ratio": float(ft[:, 2].sum() / fl[:, 2].sum()),
+                "Fz_ratio_split": float(fs[:, 2].sum() / fl[:, 2].sum()),
                 "F_ratio_median": float(np.median(np.linalg.norm(ft, axis=1)
                                                   / np.linalg.norm(fl, axis=1)))})
     out["Fz_ratio_all"] = float(F["tclb"][:, 2].sum() / F["linear"][:, 2].sum())
+    out["Fz_ratio_all_split"] = float(F["tclb_split"][:, 2].sum() / F["linear"][:, 2].sum())
     print(f"{a.store} trial {t.trial} {t.point.params}: step {tr.step_no}, {len(live)} particles, "
-          f"{int(stationary.sum())} stationary; Σ F_z tclb / linear {out['Fz_ratio_all']:.3f}")
+          f"{int(stationary.sum())} stationary; Σ F_z tclb / linear {out['Fz_ratio_all']:.3f}, "
+          f"tclb_split / linear {out['Fz_ratio_all_split']:.3f}")
     for g in out["groups"]:
         print(f"  {g['group']:10s} contacts {g['contacts']:>3s}: n {g['n']:4d}  Σ F_z linear "
-              f"{g['Fz_linear']:+.3e} N, tclb {g['Fz_tclb']:+.3e} N, ratio {g['Fz_ratio']:.3f}; "
+              f"{g['Fz_linear']:+.3e} N, tclb {g['Fz_tclb']:+.3e} N, ratio {g['Fz_ratio']:.3f} "
+              f"(tclb_split {g['Fz_ratio_split']:.3f}); "
               f"median |F| ratio {g['F_ratio_median']:.3f}")
     if a.json:
         a.json.write_text(json.dumps(out, indent=1) + "\n")
