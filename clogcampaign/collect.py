@@ -57,6 +57,9 @@ _SCALARS = {  # name: (dtype, fill, units, long_name)
                                                 "step); NaN not recorded"),
     "rho_dev_free_max": ("f8", math.nan, "1", "largest |rho - 1| over the health series at nodes "
                                               "no particle covers fully (B < 1); NaN not recorded"),
+    "rho_int_moving_max": ("f8", math.nan, "1", "largest |rho_int - 1| over the health series of "
+                                                "a moving particle's interior mean density; NaN "
+                                                "not recorded or none"),
 }
 _SERIES = {"D": ("ts_D", "1", "D at sample"), "t": ("ts_t", "s", "time at sample"),
            "exits": ("ts_exits", "1", "cumulative particle exits"),
@@ -70,7 +73,9 @@ _HEALTH = {"t": ("hs_t", "s", "time of the health check"),
            "particle_v_max": ("hs_particle_v_max", "m s-1",
                               "largest particle speed since the previous row"),
            "rho_dev_free_max": ("hs_rho_dev_free_max", "1",
-                                "largest |rho - 1| at a node no particle covers fully (B < 1)")}
+                                "largest |rho - 1| at a node no particle covers fully (B < 1)"),
+           "rho_int_moving_max": ("hs_rho_int_moving_max", "1",
+                                  "largest |rho_int - 1| of a moving particle's interior mean density")}
 
 
 #: Measured error budget and cost per tier, written from ``clog bench accuracy`` (issue 7).

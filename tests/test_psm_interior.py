@@ -49,6 +49,18 @@ def test_an_interior_density_excess_does_not_change_the_flow():
     assert abs(r["flux_rel_change"]) <= P.PASSIVE_TOL < r["flux_transient_max"] <= 0.05, r
 
 
+def test_an_interior_excess_drags_the_fluid_along_with_a_moving_particle():
+    """design §8 item 13, the limit of the above: the same sphere with u_s = ±1e-3 ẑ in fluid
+    started at that velocity. Without an excess the relative flow is the same for +U and -U
+    (Galilean, |asymmetry| ≤ 1e-3; measured 2.5e-4); with the interior kicked to 1.8 (settled
+    excess 0.32 over the surrounding fluid) it is not (measured 9.3 %, bar > 5 %), a slip of
+    0.64 · U per unit excess (pinned to 0.3-1.0): the method's error for a particle that moves
+    with an interior excess, reported, not bounded."""
+    r = P.interior_excess_moving()
+    assert abs(r["asymmetry_plain"]) <= 1e-3, r
+    assert r["asymmetry_excess"] > 0.05 and 0.3 < r["slip_coefficient"] < 1.0, r
+
+
 def test_lbmpy_nebb_also_moves_mass_into_the_interior(nebb):
     """lbmpy's NEBB PSM on the same box (skipped without lbmpy): its interior density rises too,
     at a steady rate (within 5 %), so the drift belongs to the method, not to this implementation;

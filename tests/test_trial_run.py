@@ -305,6 +305,20 @@ def test_health_series_records_each_check_and_the_failing_one():
         interior = tr.system.psm_weight() >= 1.0 - 1e-12
         assert interior.any()
         assert h["rho_dev_free_max"][-1] == health.density_deviation_max(rho, solid | interior)
+        # the moving particles' interior excess: recomputed from the map's own entries
+        m, live = tr.system._map, tr.system._map_live
+        owner = np.repeat(np.arange(m.n_particles), np.diff(m.offsets))
+        s = tr.system.dem.state
+        want = []
+        for p in range(m.n_particles):
+            full = (owner == p) & (m.eps >= 1.0 - 1e-12)
+            v = np.linalg.norm(s.velocity[live[p]])
+            if live[p] >= 0 and full.any() and v >= tr.scene.v_stop_frac * tr.v_ref:
+                want.append(abs(rho.reshape(-1)[m.node[full]].mean() - 1.0))
+        assert want, "no moving particle covers a node fully"
+        assert math.isclose(h["rho_int_moving_max"][-1], max(want), rel_tol=1e-12)
+        assert h["rho_int_moving_max"][-1] <= h["rho_dev_max"][-1]
+        assert rec["rho_int_moving_max"] == np.nanmax(h["rho_int_moving_max"])
     # a checkpoint written before the last column existed resumes with NaN in it
     st = tr.state_dict()
     st["health"] = st["health"][:, :-1]

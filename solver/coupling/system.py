@@ -131,6 +131,7 @@ class CoupledSystem:
         self.n_steps = 0
         self._wall_lines = wall_lines_of(fluid.solid, self.grid)
         self._map = None             # the last step's node map (its ε: solid_fraction)
+        self._map_live = np.zeros(0, dtype=np.int64)   # the state indices of its particles
         self._map_on_fluid = False   # whether its B, u_s are still on the fluid
         n = dem.state.n
         self.hydro_force_si = np.zeros((n, 3))
@@ -194,6 +195,8 @@ class CoupledSystem:
         self.dem.state = ParticleState(**kw, forces_valid=s.forces_valid)
         self.hydro_force_si = self.hydro_force_si[keep].copy()
         self.hydro_torque_si = self.hydro_torque_si[keep].copy()
+        ml = self._map_live                     # the last map's particles, renumbered (−1: dropped)
+        self._map_live = np.where(keep[ml], new_index[ml], -1)
         return n_drop
 
     # ------------------------------------------------------------------ fluid views
@@ -224,6 +227,25 @@ class CoupledSystem:
     def solid_fraction(self) -> np.ndarray:
         """Dense ε = min(Σε, 1) of the last step's map (nx, ny, nz)."""
         return self.coupler.solid_fraction()
+
+    def interior_density(self, rho_lu) -> tuple[np.ndarray, np.ndarray]:
+        """(state indices, mean ρ) of the last step's mapped particles: the mean of ``rho_lu``
+        (nx, ny, nz, lattice units) over the nodes each particle covers fully (its own ε = 1),
+        NaN for a particle with none; index −1 for a particle dropped since (:meth:`compact`).
+        Where the NEBB operator keeps an excess that a moving particle drags the fluid with
+        (docs/design.md §8 item 13)."""
+        m = self._map
+        if m is None or m.n_particles == 0:
+            return np.zeros(0, dtype=np.int64), np.zeros(0)
+        n = m.n_particles
+        owner = np.repeat(np.arange(n), np.diff(m.offsets))
+        full = m.eps >= 1.0 - 1e-12
+        rho = np.asarray(rho_lu, dtype=np.float64).reshape(-1)[m.node[full]]
+        cnt = np.bincount(owner[full], minlength=n)
+        tot = np.bincount(owner[full], weights=rho, minlength=n)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = np.where(cnt > 0, tot / np.maximum(cnt, 1), np.nan)
+        return self._map_live.copy(), mean
 
     def psm_weight(self) -> np.ndarray:
         """Dense B(ε, τ) the last LBM step used (nx, ny, nz; the fluid's weighting), rebuilt from
@@ -257,6 +279,7 @@ class CoupledSystem:
             om_lu = s.omega[live] * u.dt_si
             self.coupler.scatter(m, vel_lu, om_lu, fluid.B, fluid.us)
             self._map = m
+            self._map_live = live
             self._map_on_fluid = True
             fluid.mark_psm_lines(m.seg_base // self.grid.nz)
         else:

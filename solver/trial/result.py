@@ -8,7 +8,8 @@ import numpy as np
 
 #: Health-series columns whose largest finite value over the trial is also a record scalar
 #: (docs/dataset.md); NaN when the series is empty (trials from before it) or holds no number
-HEALTH_MAXIMA = ("rho_dev_max", "mach_max", "overlap_max_d", "particle_v_max", "rho_dev_free_max")
+HEALTH_MAXIMA = ("rho_dev_max", "mach_max", "overlap_max_d", "particle_v_max", "rho_dev_free_max",
+                 "rho_int_moving_max")
 
 
 def _finite_max(values) -> float:

@@ -82,9 +82,12 @@ MASS_DRIFT_MAX = {"f64": 1e-6, "f32": 1e-3}   # relative; f32 populations accumu
 #: particle–particle or particle–wall overlap (in d) and relative mass drift, the largest
 #: particle speed (m/s) since the previous row, and the largest |ρ − 1| over the nodes no particle
 #: covers fully (B < 1 in the last step's map): the free fluid and the particles' surface layers,
-#: without their interiors (where NEBB moves mass in, docs/design.md §8 item 13)
+#: without their interiors (where NEBB moves mass in, docs/design.md §8 item 13), and over the
+#: moving particles (speed ≥ v_stop_frac ⟨v⟩ nominal) the largest |ρ_int − 1| of the mean density
+#: over the nodes one covers fully (the excess a moving particle drags the fluid with, §8 item 13;
+#: NaN when no moving particle covers a node fully)
 HEALTH_COLUMNS = ("t", "rho_dev_max", "mach_max", "overlap_max_d", "mass_drift", "particle_v_max",
-                  "rho_dev_free_max")
+                  "rho_dev_free_max", "rho_int_moving_max")
 HEALTH_TAIL = 10
 
 
@@ -247,7 +250,8 @@ class Trial:
         interior = B >= 1.0 - 1e-12
         self.last_check = (self.system.t_si, _health.density_deviation_max(rho_lu, fl.solid),
                            _health.lattice_mach(u_lu), max(overlaps[0], overlaps[2]) / self.d,
-                           drift, _health.density_deviation_max(rho_lu, fl.solid | interior))
+                           drift, _health.density_deviation_max(rho_lu, fl.solid | interior),
+                           self._interior_moving_max(s, rho_lu))
         bad = _health.check_finite(fluid_velocity=u_lu)
         if bad:
             raise _Failed(bad)
@@ -265,6 +269,15 @@ class Trial:
         if bad:
             raise _Failed(bad)
 
+    def _interior_moving_max(self, s, rho_lu) -> float:
+        """HEALTH_COLUMNS' rho_int_moving_max for the state ``s`` and density field ``rho_lu``."""
+        idx, rin = self.system.interior_density(rho_lu)
+        ok = (idx >= 0) & np.isfinite(rin)
+        idx, rin = idx[ok], rin[ok]
+        moving = s.alive[idx].astype(bool) & (np.sqrt((s.velocity[idx] ** 2).sum(1))
+                                              >= self.scene.v_stop_frac * self.v_ref)
+        return float(np.abs(rin[moving] - 1.0).max()) if moving.any() else math.nan
+
     def _health_row(self, t: float) -> None:
         """Append a HEALTH_COLUMNS row at time ``t``: the latest full check's values when it was
         taken at ``t``, NaN otherwise (a failure the per-step checks caught), and the largest
@@ -272,9 +285,9 @@ class Trial:
         if self.health and self.health[-1][0] == t:
             return                                  # already recorded
         c = self.last_check
-        fluid = c[1:] if c is not None and c[0] == t else (math.nan,) * 5
+        fluid = c[1:] if c is not None and c[0] == t else (math.nan,) * 6
         self.health.append((float(t),) + tuple(float(x) for x in fluid[:4]) + (self.v_max_since,)
-                           + (float(fluid[4]),))
+                           + tuple(float(x) for x in fluid[4:6]))
         self.v_max_since = 0.0
 
     def _sample(self, callback):

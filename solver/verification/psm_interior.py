@@ -155,6 +155,53 @@ def interior_excess_response(scale: float = EXCESS_SCALE, settle: int = 4000, af
             "n_interior": int(inside.sum())}
 
 
+def interior_excess_moving(scale: float = EXCESS_SCALE, U: float = 1e-3, steps: int = 8000,
+                           c: float = 0.125, resolution: float = 10, tau: float = 1.0,
+                           G: float = G_INTERIOR) -> dict:
+    """What an interior density excess does when the particle moves (NEBB; docs/design.md §8
+    item 13): the Galilean test. The sphere of :func:`interior_mass_rate` with solid velocity
+    u_s = ±U ẑ, the fluid started at the same velocity and driven by G ẑ, so that without any
+    excess the flow relative to the sphere is the same in both (the method is Galilean invariant
+    to round-off there: measured 4e-4 relative). With the interior populations multiplied by
+    ``scale`` at the start (a 1.8 kick settles near 1.36, the free fluid near 1.04), the
+    mass-weighted mean velocity of the fluid outside the interior relative to the sphere, after
+    ``steps``, differs between +U and −U: the excess drags the fluid along with the particle.
+    Returned: the relative velocities {"u_rel": {(scale, sign): value}}, the Galilean asymmetry
+    (u_rel(+U) − u_rel(−U)) / (u_rel(+U) + u_rel(−U)) without and with the excess, and the slip
+    coefficient k = (u_rel(+U) − u_rel(−U)) / (2 U (ρ_int − ρ_free)): the error of the relative
+    velocity per unit of the particle's velocity (in the lattice frame) and per unit of interior
+    excess over the surrounding fluid. Lattice units."""
+    L, a, eps, B, us = _sphere(c, resolution, tau)
+    inside = B >= 1.0 - 1e-12
+    out = {"u_rel": {}, "rho_excess": {}}
+    for k in (1.0, scale):
+        for sign in (1, -1):
+            fl = Fluid((L, L, L), tau, collision="bgk", body_force=(0.0, 0.0, G), psm=True,
+                       solid_operator="nebb")
+            usv = np.zeros((3, L, L, L))
+            usv[2][B > 0] = sign * U
+            fl.set_psm(eps=eps, us=usv)
+            fl.initialise(u0=np.array([0.0, 0.0, sign * U]))
+            for f in fl.f:
+                f[inside] *= k
+            fl.step(steps + steps % 2)
+            rho, u = fl.fields()
+            m = float(rho[~inside].sum())
+            out["u_rel"][f"{k:g},{sign:+d}"] = float((rho * u[2])[~inside].sum()) / m - sign * U
+            out["rho_excess"][f"{k:g},{sign:+d}"] = float(rho[inside].mean() - rho[B == 0].mean())
+    ur = out["u_rel"]
+
+    def asym(k):
+        p, q = ur[f"{k:g},+1"], ur[f"{k:g},-1"]
+        return (p - q) / (p + q)
+
+    exc = 0.5 * (out["rho_excess"][f"{scale:g},+1"] + out["rho_excess"][f"{scale:g},-1"])
+    out.update(asymmetry_plain=asym(1.0), asymmetry_excess=asym(scale), excess=exc,
+               slip_coefficient=(ur[f"{scale:g},+1"] - ur[f"{scale:g},-1"]) / (2 * U * exc),
+               U=U, scale=scale, steps=steps, L=L, a=a)
+    return out
+
+
 @register("lbm", quick=False)
 def psm_interior_cases(steps: int = 20_000, G: float = G_INTERIOR) -> list[Record]:
     """NEBB: reported, value = interior density rate per step, reference = lbmpy's NEBB rate
@@ -185,6 +232,16 @@ def psm_interior_cases(steps: int = 20_000, G: float = G_INTERIOR) -> list[Recor
               f"({r['rho_interior_drift_last_half']:+.1e} over the last {r['after'] // 2} steps"
               f"); the flow through the array changes by {r['flux_rel_change']:+.1e} "
               f"(transient up to {r['flux_transient_max']:.1e}): the flow does not see it")))
+    r = interior_excess_moving(G=G)
+    recs.append(Record(
+        "psm_interior_excess_moving_nebb", "lbm", r["slip_coefficient"], float("nan"),
+        float("nan"), "slip of the relative velocity per (particle velocity x interior excess)",
+        True, {**r, "G": G}, report_only=True,
+        note=(f"a moving particle with an interior excess drags the fluid along: at an excess "
+              f"{r['excess']:.2f} over the surrounding fluid the relative velocity differs by "
+              f"{100 * r['asymmetry_excess']:+.1f} % between +U and -U (without it "
+              f"{100 * r['asymmetry_plain']:+.2f} %): slip coefficient "
+              f"{r['slip_coefficient']:.2f}, the method's")))
     for op in ("superposition", "sc3"):
         r = interior_mass_rate(op, G=G, steps=steps)
         v = abs(r["delta_interior"])
