@@ -55,7 +55,8 @@ reference-case-page: install
 	mkdir -p docs/reference-case
 	$(BIN)/clog verify --only dem --json docs/reference-case/dem-verify.json >/dev/null
 	$(BIN)/python -m analysis.reference_case campaigns/reference-case/study.yaml \
-	  --arch-json docs/reference-case/dem-verify.json --doc docs/reference-case.md
+	  --arch-json docs/reference-case/dem-verify.json \
+	  --rule-json docs/reference-case/sharing-rule-forces.json --doc docs/reference-case.md
 
 # docs/reproduction.md from the committed reproduction records (each store with trial records is
 # collected first; a claim whose campaigns have none reads "no data") and the claims file.

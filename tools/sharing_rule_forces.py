@@ -52,7 +52,12 @@ def main() -> int:
     speed = np.linalg.norm(s.velocity[live], axis=1)
     v_mean = float(tr.v_ref)
     stationary = speed < tr.scene.v_stop_frac * v_mean
-    out = {"store": str(a.store), "trial": t.trial, "params": t.point.params, "step": tr.step_no,
+    import datetime as _dt
+    from clogcampaign.provenance import code_version
+    out = {"generated": {"command": "tools/sharing_rule_forces.py " + " ".join(sys.argv[1:]),
+                         "utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                         "code_version": code_version()},
+           "store": str(a.store), "trial": t.trial, "params": t.point.params, "step": tr.step_no,
            "next_D": float(tr.next_D), "particles": int(len(live)),
            "groups": []}
     for name, m in (("stationary", stationary), ("moving", ~stationary)):
