@@ -478,6 +478,16 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
     return "\n".join(L)
 
 
+def _read_json(option: str, path: str | None):
+    """The JSON at ``path`` (None when not given); ValueError naming ``option`` if unreadable."""
+    if not path:
+        return None
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{option}: {path}: not a readable JSON file ({exc})") from None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.reference_case",
                                  description=__doc__.splitlines()[0])
@@ -490,18 +500,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     try:
         study = load_study(a.study)
-        arch = None
-        if a.arch_json:
-            try:
-                arch = json.loads(Path(a.arch_json).read_text())
-            except (OSError, ValueError) as exc:
-                raise ValueError(f"--arch-json: {a.arch_json}: not a readable JSON file ({exc})") from None
-        rule_forces = None
-        if a.rule_json:
-            try:
-                rule_forces = json.loads(Path(a.rule_json).read_text())
-            except (OSError, ValueError) as exc:
-                raise ValueError(f"--rule-json: {a.rule_json}: not a readable JSON file ({exc})") from None
+        arch = _read_json("--arch-json", a.arch_json)
+        rule_forces = _read_json("--rule-json", a.rule_json)
         doc = Path(a.doc) if a.doc else Path("reference-case.md")
         text = render(study, Path(a.root), doc, arch, [a.study] + [x for x in (a.arch_json, a.rule_json) if x],
                       rule_forces)
