@@ -13,7 +13,8 @@ FLOW = dict(w_d=2.0, phi=0.2, St=0.3, resolution=6, h_d=4.0, l_d=8.0, ridge_coun
 
 def _state(tr):
     s = tr.system.dem.state
-    return (tr.system.fluid._buf.copy(), s.position.copy(), s.velocity.copy(),
+    # the populations, not the whole buffer: its padding between them is never initialised
+    return (np.stack(tr.system.fluid.f), s.position.copy(), s.velocity.copy(),
             tr.system.hydro_force_si.copy())
 
 
