@@ -74,6 +74,18 @@ def main() -> int:
                 "Fz_ratio_split": float(fs[:, 2].sum() / fl[:, 2].sum()),
                 "F_ratio_median": float(np.median(np.linalg.norm(ft, axis=1)
                                                   / np.linalg.norm(fl, axis=1)))})
+    # per particle, for the page's figure: lengths in d, speed in ⟨v⟩ nominal
+    nl = np.linalg.norm(F["linear"], axis=1)
+    out["particles_state"] = {
+        "x_d": (s.position[live, 0] / d).round(4).tolist(),
+        "y_d": (pos[:, 1] / d).round(4).tolist(),
+        "z_d": (s.position[live, 2] / d).round(4).tolist(),
+        "speed_v": (speed / v_mean).round(5).tolist(), "contacts": contacts.tolist(),
+        "F_ratio_tclb": np.where(nl > 0, np.linalg.norm(F["tclb"], axis=1) / np.where(nl > 0, nl, 1),
+                                 np.nan).round(5).tolist()}
+    out["cell"] = {"x_hi_d": tr.x_hi / d, "h_d": h / d, "l_d": float(tr.scene.l_d),
+                   "stationary_v": tr.scene.v_stop_frac,
+                   "ridges_d": (np.asarray(tr.obstacles_si) / d).round(4).tolist()}
     out["Fz_ratio_all"] = float(F["tclb"][:, 2].sum() / F["linear"][:, 2].sum())
     out["Fz_ratio_all_split"] = float(F["tclb_split"][:, 2].sum() / F["linear"][:, 2].sum())
     print(f"{a.store} trial {t.trial} {t.point.params}: step {tr.step_no}, {len(live)} particles, "

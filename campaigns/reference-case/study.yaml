@@ -22,7 +22,7 @@ sections:
       deposits every node above |ρ − 1| 0.05 but one lay inside a particle, none in the free
       fluid. What the rule does to a deposit (docs/design.md §8 item 12, measured on a
       paper-tier deposit of this solver's rule by mapping the same state both ways): particles
-      standing with three or more contacts get 1.24× the streamwise force the flow gives them,
+      standing with three or more contacts get 1.23× the streamwise force the flow gives them,
       isolated moving particles the same force. Since the density check reads only the nodes no particle covers fully (the flow
       does not see the interior excess, §8 item 13), the trial is retried with `--retry-failed`;
       its failed record is kept beside the new one.
