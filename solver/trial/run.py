@@ -61,6 +61,8 @@ import numpy as np
 
 from solver.trial import checkpoint as _ckpt
 from solver.trial import health as _health
+from solver.trial.health_series import (HEALTH_COLUMNS, health_series,  # noqa: F401 (re-export)
+                                        interior_moving_max, thin_list)
 from solver.trial.injection import InjectionRegion, inject, region_solid_fraction
 from solver.trial.progress import ClogCriterion, TrialProgress
 from solver.trial.arch import arch_census
@@ -77,18 +79,6 @@ SOLVER_VERSION = "solver.coupled/1"
 MAX_SERIES = 200
 PARTICLE_MACH_MAX = 0.3
 MASS_DRIFT_MAX = {"f64": 1e-6, "f32": 1e-3}   # relative; f32 populations accumulate round-off
-#: A trial's health series (docs/dataset.md): at each progress sample and at a failure, the full
-#: check's max |ρ − 1| over non-wall nodes (lattice units), fluid lattice Mach number, largest
-#: particle–particle or particle–wall overlap (in d) and relative mass drift, the largest
-#: particle speed (m/s) since the previous row, and the largest |ρ − 1| over the nodes no particle
-#: covers fully (B < 1 in the last step's map): the free fluid and the particles' surface layers,
-#: without their interiors (where NEBB moves mass in, docs/design.md §8 item 13), and over the
-#: moving particles (speed ≥ v_stop_frac ⟨v⟩ nominal) the largest |ρ_int − 1| of the mean density
-#: over the nodes one covers fully (the excess a moving particle drags the fluid with, §8 item 13;
-#: NaN when no moving particle covers a node fully)
-HEALTH_COLUMNS = ("t", "rho_dev_max", "mach_max", "overlap_max_d", "mass_drift", "particle_v_max",
-                  "rho_dev_free_max", "rho_int_moving_max")
-HEALTH_TAIL = 10
 
 
 # ---------------------------------------------------------------------------------------------
@@ -251,7 +241,8 @@ class Trial:
         self.last_check = (self.system.t_si, _health.density_deviation_max(rho_lu, fl.solid),
                            _health.lattice_mach(u_lu), max(overlaps[0], overlaps[2]) / self.d,
                            drift, _health.density_deviation_max(rho_lu, fl.solid | interior),
-                           self._interior_moving_max(s, rho_lu))
+                           interior_moving_max(*self.system.interior_density(rho_lu), s,
+                                               self.scene.v_stop_frac * self.v_ref))
         bad = _health.check_finite(fluid_velocity=u_lu)
         if bad:
             raise _Failed(bad)
@@ -268,15 +259,6 @@ class Trial:
         bad = _health.overlap_problem(overlaps, self.R)
         if bad:
             raise _Failed(bad)
-
-    def _interior_moving_max(self, s, rho_lu) -> float:
-        """HEALTH_COLUMNS' rho_int_moving_max for the state ``s`` and density field ``rho_lu``."""
-        idx, rin = self.system.interior_density(rho_lu)
-        ok = (idx >= 0) & np.isfinite(rin)
-        idx, rin = idx[ok], rin[ok]
-        moving = s.alive[idx].astype(bool) & (np.sqrt((s.velocity[idx] ** 2).sum(1))
-                                              >= self.scene.v_stop_frac * self.v_ref)
-        return float(np.abs(rin[moving] - 1.0).max()) if moving.any() else math.nan
 
     def _health_row(self, t: float) -> None:
         """Append a HEALTH_COLUMNS row at time ``t``: the latest full check's values when it was
@@ -436,7 +418,7 @@ class Trial:
             p.sample()
         rec = p.record_fields()
         ser = _thin(rec["series"], MAX_SERIES)
-        ser["n_present"] = _thin_list(p.series()["n_present"].astype(float).tolist(), MAX_SERIES)
+        ser["n_present"] = thin_list(p.series()["n_present"].astype(float).tolist(), MAX_SERIES)
         s, live = self._live()
         der = self.scene.derived
         clogged = bool(rec["clogged"]) and status == "done"
@@ -475,27 +457,12 @@ class Trial:
                         "psm_weighting": self.scene.psm_weighting,
                         "solid_operator": self.scene.solid_operator},
             arch=arch, arches=self.arches.summary(),
-            health=_health_series(self.health),
+            health=health_series(self.health, MAX_SERIES),
         )
 
 
-def _health_series(rows: list) -> dict:
-    """The health rows as lists per HEALTH_COLUMNS: thinned to MAX_SERIES over the trial, the
-    last HEALTH_TAIL rows (the approach to a failure) kept whole."""
-    if len(rows) > MAX_SERIES:
-        rows = _thin_list(rows[:-HEALTH_TAIL], MAX_SERIES - HEALTH_TAIL) + rows[-HEALTH_TAIL:]
-    return {k: [r[i] for r in rows] for i, k in enumerate(HEALTH_COLUMNS)}
-
-
-def _thin_list(v: list, n: int) -> list:
-    if len(v) <= n:
-        return list(v)
-    idx = np.unique(np.round(np.linspace(0, len(v) - 1, n)).astype(int))
-    return [v[i] for i in idx]
-
-
 def _thin(series: dict, n: int) -> dict:
-    return {k: _thin_list(v, n) for k, v in series.items()}
+    return {k: thin_list(v, n) for k, v in series.items()}
 
 
 def run_trial(scene: Scene, seed: int, *, progress=None, checkpoint=None, snapshot=None) -> TrialResult:
