@@ -4,7 +4,13 @@ intro: >
   Figure 9(c) of Di Vaira et al. (2023) shows five trials at w/d 1.8, St 0.1, φ̄ 0.07 (h/d 15,
   l/d 20) whose exit rate falls as arches propagate to a clog within D̄ 200. Here: P at that case
   at the paper tier, the coarser tiers, and ablations that ask how much of P the tiers' snapped
-  geometry and the project's modelling choices decide.
+  geometry and the project's modelling choices decide. Where the ablations point so far (the
+  counts are in "What moves P so far" below): at φ̄ 0.07 this solver's PSM sharing rule does not
+  clog, the paper's code's rule does, and that rule with its node force counted once
+  (mapping tclb_split, same reach and solid velocity) does not. So the part of the paper's
+  code's rule that clogs is its force count, which gives particles standing in contact about a
+  fifth more load than the flow gives them (the section on the sharing rules and a deposit,
+  below; docs/design.md §8 item 12).
 sections:
   - title: Paper tier (d/δx 10, realised w/d 1.8 exactly), φ̄ 0.07 and 0.14
     store: records/reference-case-paper
