@@ -136,6 +136,12 @@ sections:
       show there). Paired with the screening φ̄ 0.07 section. A triangular profile has no
       ablation: at the screening and paper tiers the ridge is one node high, so a stair-cased
       triangle is no ridge shape at all, and sub-grid walls take rectangular ridges only.
+  - title: "Ablation: ridge length 0.5 d instead of 1 d (screening, snapped w/d 1.833), φ̄ 0.07"
+    store: records/reference-case-ablation-ridge-length-0.5-phi0.07
+    note: >
+      The ridge-length ablation in the direction that can raise P at φ̄ 0.07: at φ̄ 0.14 the
+      0.5 d ridges' pair clogged earlier (D̄ 68.6 against 86.9) and the 2 d ridges' pair did not
+      clog at all. Paired with the screening φ̄ 0.07 section.
   - title: "Ablation: injected particles start at rest (screening, snapped w/d 1.833), φ̄ 0.07"
     store: records/reference-case-ablation-snapped-inject-at-rest-phi0.07
     note: >
@@ -216,3 +222,6 @@ comparisons:
   - label: "the paper's code's rule vs the same with the force counted once (screening, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-ablation-snapped-tclb-split-phi0.07}
     b: {store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07}
+  - label: "ridge length 0.5 d vs 1 d (screening, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-screening-phi0.07}
+    b: {store: records/reference-case-ablation-ridge-length-0.5-phi0.07}
