@@ -42,3 +42,31 @@ def test_probe_leaves_the_trajectory_bit_identical_and_the_linear_probe_is_the_s
     assert all(np.array_equal(x, y) for x, y in zip(a, b)) and np.array_equal(fa, fb)
     with pytest.raises(Exception, match="mapping"):
         Trial(Scene(**FLOW), 3).system.force_probe("nearest")
+
+
+def test_interior_density_follows_compaction():
+    """CoupledSystem.interior_density: per mapped particle the mean ρ over the nodes it covers
+    fully (its own ε = 1), by state index; after a particle leaves and the state is compacted,
+    the others' indices follow their rows and the one dropped reads −1."""
+    tr = Trial(Scene(**FLOW), 7)
+    assert tr.run().status == "done"
+    sysm = tr.system
+    rho, _ = sysm.fluid.fields()
+    idx, rin = sysm.interior_density(rho)
+    m = sysm._map
+    owner = np.repeat(np.arange(m.n_particles), np.diff(m.offsets))
+    for p in range(m.n_particles):
+        full = (owner == p) & (m.eps >= 1.0 - 1e-12)
+        if full.any():           # the same sum in another order: round-off
+            assert abs(rin[p] - rho.reshape(-1)[m.node[full]].mean()) <= 1e-14
+        else:
+            assert np.isnan(rin[p])
+    assert np.isfinite(rin).any()
+    gone = int(idx[1])
+    pos_before = sysm.dem.state.position[idx].copy()
+    sysm.dem.state.alive[gone] = 0
+    assert sysm.compact() == 1
+    idx2, rin2 = sysm.interior_density(rho)
+    assert idx2[1] == -1 and np.array_equal(rin2, rin, equal_nan=True)
+    keep = idx2 >= 0
+    assert np.array_equal(sysm.dem.state.position[idx2[keep]], pos_before[keep])
