@@ -34,9 +34,17 @@ def main() -> int:
     ap.add_argument("store", type=Path)
     ap.add_argument("--json", type=Path)
     a = ap.parse_args()
+    if not (a.store / "campaign.yaml").is_file():
+        print(f"error: STORE: {a.store} is not a campaign store (no campaign.yaml)", file=sys.stderr)
+        return 2
     spec, _ = load_campaign(a.store / "campaign.yaml")
-    (ckpt,) = sorted((a.store / "checkpoints").glob("*.ckpt"))
-    (t,) = [x for x in trials(spec) if x.trial_id == ckpt.stem]
+    ckpts = sorted((a.store / "checkpoints").glob("*.ckpt"))
+    found = [x for x in trials(spec) for c in ckpts if x.trial_id == c.stem]
+    if len(ckpts) != 1 or len(found) != 1:
+        print(f"error: STORE: {a.store} needs exactly one checkpoint of one of its trials "
+              f"(it has {len(ckpts)})", file=sys.stderr)
+        return 2
+    (ckpt,), (t,) = ckpts, found
     tr = Trial(build_scene(spec, t.point.params), t.seed)
     tr.load_state_dict(ck.loads(ckpt.read_bytes()))
     s = tr.system.dem.state
