@@ -5,6 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
 .PHONY: install test verify run bench clean test-slurm test-browser reference-case-page adaptive-page \
+  reference-case-snapshots \
   reproduction-page precision-records precision-page psm-interior-figure
 
 install: $(STAMP)
@@ -57,6 +58,13 @@ reference-case-page: install
 	$(BIN)/python -m analysis.reference_case campaigns/reference-case/study.yaml \
 	  --arch-json docs/reference-case/dem-verify.json \
 	  --rule-json docs/reference-case/sharing-rule-forces.json --doc docs/reference-case.md
+
+# The particle series the reference-case page's deposit figures are drawn from: a replay of each
+# recorded trial the study's `snapshots` list names (clog trial --particles), only those missing
+# (~20-35 min each on one thread at the screening tier); then `make reference-case-page`.
+reference-case-snapshots: install
+	$(BIN)/python -m analysis.snapshots campaigns/reference-case/study.yaml | while read -r cmd; do \
+	  echo "$$cmd"; NUMBA_NUM_THREADS=1 $(BIN)/$$cmd || exit 1; done
 
 # docs/reproduction.md from the committed reproduction records (each store with trial records is
 # collected first; a claim whose campaigns have none reads "no data") and the claims file.

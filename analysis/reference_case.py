@@ -4,7 +4,8 @@ their baselines, the exit-count histories and the stand-alone arch-hold study.
 Input: a study file (``campaigns/reference-case/study.yaml``) naming the stores (each collected:
 ``DIR/dataset.nc``) and the comparisons, and optionally the JSON of ``clog verify --only dem
 --json`` for the arch-hold records and that of ``tools/sharing_rule_forces.py --json`` for what
-the sharing rules give a deposit's particles. Output: ``docs/reference-case.md`` and its figures, every number
+the sharing rules give a deposit's particles; the study's ``snapshots`` (particle series of
+replayed trials, ``make reference-case-snapshots``) give the deposit figures. Output: ``docs/reference-case.md`` and its figures, every number
 generated from those inputs. Counts, intervals and exact tests are :mod:`analysis.tiers`' (Wilson
 95 % interval per cell; Fisher and Barnard exact tests and the Newcombe interval of a difference).
 
@@ -17,7 +18,6 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import json
-import math
 import textwrap
 import sys
 from pathlib import Path
@@ -28,8 +28,10 @@ import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from .sharing_rule import plot_rule_deposit, rule_force_rows
+from .snapshots import SnapshotSpec, snapshot_section
+from .arch_hold import arch_hold_section
 from .reference_pairs import _subset, paired_rows
-from .tiers import Cell, cells_of, compare, lattice_geometry, write_page
+from .tiers import Cell, cells_of, compare, fmt_number, lattice_geometry, write_page
 
 SCENE_NOTE = ("Full paper scene (h/d 15, l/d 20, five ridge pairs, D̄ 200, d 5 µm, ρp/ρf 3.5, water) "
               "unless a row says otherwise.")
@@ -62,6 +64,7 @@ class Study(_Strict):
     intro: str = ""
     sections: list[Section]
     comparisons: list[ComparisonSpec] = []
+    snapshots: list[SnapshotSpec] = []
 
 
 def load_study(path) -> Study:
@@ -107,9 +110,6 @@ def final_exits(ds: xr.Dataset) -> np.ndarray:
     last = np.where(np.isfinite(ex), ex, -np.inf).max(axis=-1)
     return last[status == "done"]
 
-
-def _fmt(x, nd=2):
-    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
 
 
 #: the two views of a trial's series: figure 9(c) (exits against time) and figure 8 (⟨v⟩ of the
@@ -212,7 +212,7 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
             else:
                 sf = sx = np.full(int(ok.sum()), -1)
                 sl = np.full(int(ok.sum()), np.nan)
-            standing = ", ".join(f"{int(a)}/{int(b)} ({_fmt(float(c))})" if a >= 0 else "not recorded"
+            standing = ", ".join(f"{int(a)}/{int(b)} ({fmt_number(float(c))})" if a >= 0 else "not recorded"
                                  for a, b, c in zip(sf, sx, sl))
             tot_ip += int(ip[ip >= 0].sum())
             tot_b += int(b[ip >= 0].sum())
@@ -220,8 +220,8 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
                         f"{', '.join(str(int(x)) for x in f[ok])} | {', '.join(str(int(x)) for x in b)} | "
                         f"{', '.join(str(int(x)) for x in c)} | "
                         f"{', '.join(str(int(x)) if x >= 0 else 'not recorded' for x in ip)} | "
-                        f"{', '.join(_fmt(float(x)) for x in life)} | "
-                        f"{', '.join(_fmt(float(x)) if np.isfinite(x) else 'not recorded' for x in cover)} | "
+                        f"{', '.join(fmt_number(float(x)) for x in life)} | "
+                        f"{', '.join(fmt_number(float(x)) if np.isfinite(x) else 'not recorded' for x in cover)} | "
                         f"{standing} | {rate} |")
     if not rows:
         return []
@@ -241,28 +241,6 @@ def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
                "(a particle's speed above the stationary 1 % of ⟨v⟩ at the observation, or a contact "
                "gap above 0.05 d), so their lifetimes and counts above are lower and upper bounds." if tot_ip
                else ".")] if tot_b else [])
-
-
-def arch_rows(records: list[dict]) -> list[str]:
-    """The arch-hold records of ``clog verify --only dem --json`` as markdown table rows."""
-    rows = [r for r in records if str(r.get("name", "")).startswith("dem_arch_")]
-    if not rows:
-        return ["No arch-hold records in the verification JSON."]
-    L = ["| case | geometry | μ | configuration | load (F_St) | outcome | downstream displacement (d) | "
-         "A–B slip ratio while failing | expected | as expected |",
-         "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        d = r.get("details", {})
-        cap = d.get("capture_offset_d", math.nan)
-        cap = "none" if cap is None or (isinstance(cap, float) and math.isnan(cap)) else f"±{cap:.3f} d"
-        L.append(f"| {r['name']} | W_r {d.get('Wr_d', math.nan):.3f} d, a {d.get('a_d', math.nan):.3f} d, "
-                 f"capture {cap} | "
-                 f"{d.get('mu', math.nan):g} | {d.get('config', '?')}"
-                 f"{' offset ' + format(d.get('offset_d', 0), 'g') + ' d' if d.get('config') == 'single' else ''} | "
-                 f"{d.get('load_F_St', math.nan):g} | {d.get('outcome', '?')} | "
-                 f"{_fmt(r.get('value', math.nan), 3)} | {_fmt(d.get('slip_ratio', math.nan), 3)} | "
-                 f"{d.get('expected', '?')} | {'yes' if r.get('passed') else 'NO'} |")
-    return L
 
 
 def glance_rows(study: Study, ds_of) -> list[str]:
@@ -291,7 +269,7 @@ def glance_rows(study: Study, ds_of) -> list[str]:
                 lo, hi = c.wilson()
                 L.append(f"| {sec.title} | {', '.join(f'{k} {v:g}' for k, v in p.items())} | "
                          f"{lattice_geometry(sub) or 'not recorded'} | {c.phi:g} | {c.clogged} / {c.done} | "
-                         f"{_fmt(c.p)} | [{_fmt(lo)}, {_fmt(hi)}] | "
+                         f"{fmt_number(c.p)} | [{fmt_number(lo)}, {fmt_number(hi)}] | "
                          f"{', '.join(f'{x:.0f}' for x in c.d_clog) or '–'} |")
     return L + [""]
 
@@ -388,9 +366,9 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
                 lo, hi = c.wilson()
                 ex = final_exits(sub.sel(phi=[c.phi]))
                 L.append(f"| {', '.join(f'{k} {v:g}' for k, v in p.items())} | {lattice_geometry(sub) or 'not recorded'} | "
-                         f"{c.phi:g} | {c.clogged} / {c.done} | {c.failed} | {c.pending} | {_fmt(c.p)} | "
-                         f"[{_fmt(lo)}, {_fmt(hi)}] | {', '.join(f'{x:.0f}' for x in c.d_clog) or '–'} | "
-                         f"{', '.join(f'{x:.0f}' for x in ex) or '–'} | {_fmt(c.wall_time, 0)} |")
+                         f"{c.phi:g} | {c.clogged} / {c.done} | {c.failed} | {c.pending} | {fmt_number(c.p)} | "
+                         f"[{fmt_number(lo)}, {fmt_number(hi)}] | {', '.join(f'{x:.0f}' for x in c.d_clog) or '–'} | "
+                         f"{', '.join(f'{x:.0f}' for x in ex) or '–'} | {fmt_number(c.wall_time, 0)} |")
         L += arch_timeline_rows(ds)
         png = figdir / f"{Path(sec.store).name}-exits.png"
         vpng = figdir / f"{Path(sec.store).name}-velocity.png"
@@ -436,6 +414,8 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
                          f"{k.p_fisher:.3g} | {k.p_barnard:.3g} |")
         L += paired_rows(study, ds_of, figdir)
         L.append("")
+    if study.snapshots:
+        L += snapshot_section(study.snapshots, root, figdir, ds_of)
     if rule_forces is not None:
         L += ["## What the sharing rules give a deposit's particles", ""] + rule_force_rows(rule_forces) + [""]
         png = figdir / "sharing-rule-deposit.png"
@@ -445,17 +425,7 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
                   "than this solver's, in plan and side view; black edges mark the stationary "
                   "ones, grey the ridges. Look at the deposit against the ridges: the excess sits "
                   "where particles touch.*", ""]
-    L += ["## Does a two-particle arch hold? (stand-alone DEM)", ""]
-    if arch is None:
-        L.append("Not included: run with `--arch-json` (from `clog verify --only dem --json FILE`).")
-    else:
-        L += ["Cases of `solver/verification/arch_hold.py`: two particles at the upstream corner of a ridge "
-              "pair in each tier's realised geometry, a constant streamwise load with a linear drag standing in "
-              "for the fluid, Hertz + tangential history + Coulomb contacts. *line*: a row of such pairs "
-              "touching along y (periodic); *single*: one pair, B displaced spanwise by the offset. "
-              "The capture cross-section of the two-particle arch (the largest spanwise offset at which two "
-              "wall-riding spheres touch) is √(1 − (W_r/d − 1)²).", ""]
-        L += arch_rows(arch)
+    L += arch_hold_section(arch)
     L.append("")
     return "\n".join(L)
 

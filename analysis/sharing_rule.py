@@ -46,30 +46,14 @@ def plot_rule_deposit(rf: dict, path: Path) -> bool:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Circle, Rectangle
+    from .plots.cell_views import draw_cell_views
     x, y, z = (np.asarray(ps[k], float) for k in ("x_d", "y_d", "z_d"))
     ratio = np.asarray(ps["F_ratio_tclb"], float)
     still = np.asarray(ps["speed_v"], float) < cell["stationary_v"]
-    L, h = cell["l_d"], cell["h_d"]
-    fig, (top, side) = plt.subplots(2, 1, figsize=(10, 7.2), gridspec_kw={"height_ratios": [h, 4]})
+    fig, (top, side) = plt.subplots(2, 1, figsize=(10, 7.2), gridspec_kw={"height_ratios": [cell["h_d"], 4]})
     norm = matplotlib.colors.Normalize(0.7, 1.3)       # beyond: saturated (a small |F| there)
-    for ax, (u, lo, hi) in ((top, (y, 0.0, h)), (side, (x, 0.0, cell["x_hi_d"]))):
-        for b in cell["ridges_d"]:
-            if ax is top and b[0] < 0.5:          # plan view: one band per ridge pair
-                ax.add_patch(Rectangle((b[4], 0.0), b[5] - b[4], h, color="0.88", zorder=0))
-            elif ax is side:
-                ax.add_patch(Rectangle((b[4], b[0]), b[5] - b[4], b[1] - b[0], color="0.55", zorder=0))
-        pc = PatchCollection([Circle((zz, uu), 0.5) for zz, uu in zip(z, u)], cmap="coolwarm",
-                             norm=norm, edgecolors=np.where(still, "k", "none"), linewidths=0.8)
-        pc.set_array(ratio)
-        ax.add_collection(pc)
-        ax.set_xlim(0.0, L)
-        ax.set_ylim(lo - (0.6 if ax is side else 0.0), hi + (0.6 if ax is side else 0.0))
-        ax.set_aspect("equal")
-        if ax is side:
-            for wall in (lo, hi):
-                ax.axhline(wall, color="0.3", lw=1.0)
+    pc = draw_cell_views(top, side, cell, x, y, z, values=ratio, cmap="coolwarm", norm=norm,
+                         edges=np.where(still, "k", "none"))
     top.set_ylabel("y / d (span, periodic)")
     side.set_ylabel("x / d")
     side.set_xlabel("z / d (flow →)")

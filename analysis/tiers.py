@@ -203,7 +203,8 @@ def load(paths) -> list[xr.Dataset]:
     return out
 
 
-def _fmt(x, nd=2):
+def fmt_number(x, nd=2) -> str:
+    """``x`` with ``nd`` decimals; an en dash for None or NaN."""
     return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
 
 
@@ -235,9 +236,9 @@ def render(cells: list[Cell], comps: list[Comparison], sources: list[str], note:
         for c in sorted((c for c in cells if c.scene == s), key=_key):
             lo, hi = c.wilson()
             L.append(f"| {c.phi:g} | {c.tier} | {c.numerics} | {c.geometry or '–'} | {c.clogged} / {c.done} | {c.failed} | "
-                     f"{c.pending} | {_fmt(c.p)} | [{_fmt(lo)}, {_fmt(hi)}] | {_fmt(c.phi_achieved, 3)} | "
+                     f"{c.pending} | {fmt_number(c.p)} | [{fmt_number(lo)}, {fmt_number(hi)}] | {fmt_number(c.phi_achieved, 3)} | "
                      f"{', '.join(f'{x:.1f}' for x in c.d_clog) or '–'} | "
-                     f"{_fmt(c.wall_time, 1)} | {c.campaign} |")
+                     f"{fmt_number(c.wall_time, 1)} | {c.campaign} |")
         L.append("")
         mine = [k for k in comps if k.scene == s]
         if mine:

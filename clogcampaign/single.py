@@ -43,8 +43,26 @@ def select_point(spec, assignments):
     raise CampaignError("--point", "no grid point has these values together (zipped axes move together)")
 
 
-def run_single(file, assignments, trial_index, vtk_dir=None, every=1000, backend=None):
-    """One trial of a campaign point; ``backend`` (cpu/cuda) replaces the scene's for this run."""
+def parse_at_d(text: str | None) -> list[float] | None:
+    """``--vtk-at-D``'s comma-separated D̄ values (≥ 0), or None when not given."""
+    if text is None:
+        return None
+    try:
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise CampaignError("--vtk-at-D", f"{text!r} is not a comma-separated list of D̄ values, e.g. 60,78") from None
+    if not vals or any(not (v >= 0.0) for v in vals):
+        raise CampaignError("--vtk-at-D", f"{text!r}: give one or more D̄ values ≥ 0, e.g. 60,78")
+    return vals
+
+
+def run_single(file, assignments, trial_index, vtk_dir=None, every=1000, backend=None,
+               particles=None, vtk_at_d=None):
+    """One trial of a campaign point; ``backend`` (cpu/cuda) replaces the scene's for this run.
+
+    Snapshots every ``every`` LBM steps go to ParaView files in ``vtk_dir`` (only the first at or
+    after each D̄ of ``vtk_at_d`` when given) and to the particle series ``particles`` (netCDF,
+    :mod:`clogcampaign.particle_series`), written when the trial ends."""
     spec, _ = load_campaign(file)
     if backend is not None:
         spec = spec.model_copy(update={"scene": spec.scene.model_copy(update={"backend": backend})})
@@ -61,15 +79,37 @@ def run_single(file, assignments, trial_index, vtk_dir=None, every=1000, backend
     tid = trial_identity(spec, point, trial_index)
     seed = trial_seed(spec.seed, seed_key(spec, point, trial_index, tid))   # as clog run's
     info = {"campaign": spec.name, "point": point.params, "trial": trial_index, "trial_id": tid, "seed": seed}
-    if vtk_dir is not None:
+    if vtk_at_d is not None and vtk_dir is None:
+        raise CampaignError("--vtk-at-D", "needs --vtk DIRECTORY (the moments it picks are VTK snapshots)")
+    if vtk_dir is not None or particles is not None:
         if spec.model != "lbm-dem":
-            raise CampaignError("--vtk", "VTK output needs model: lbm-dem")
+            raise CampaignError("--vtk" if vtk_dir is not None else "--particles",
+                                "snapshot output needs model: lbm-dem")
         from solver import run_trial
         from .models.lbm_dem import build_scene
-        from .vtk import VTKWriter
+        from .particle_series import AtD, ParticleSeries, Tee
+        from .provenance import code_version
         scene = build_scene(spec, point.params)
-        writer = VTKWriter(vtk_dir)
-        result = run_trial(scene, seed, snapshot=(every, writer))
-        info["vtk"] = str(writer.close())
-        return result.as_record(), info
+        vtk = series = None
+        if vtk_dir is not None:
+            from .vtk import VTKWriter
+            vtk = VTKWriter(vtk_dir)
+        if particles is not None:
+            series = ParticleSeries(particles)
+        fn = Tee(AtD(vtk, vtk_at_d) if vtk is not None and vtk_at_d else vtk, series)
+        result = run_trial(scene, seed, snapshot=(every, fn))
+        rec = result.as_record()
+        if vtk is not None:
+            info["vtk"] = str(vtk.close())
+        if series is not None:
+            import sys
+            info["particles"] = str(series.close({
+                "campaign": spec.name, "campaign_file": str(file), "trial": trial_index,
+                "trial_id": tid, "seed": str(seed), "every_steps": int(every),
+                "point": ", ".join(f"{k} {v:g}" for k, v in point.params.items()),
+                "status": rec.get("status", ""), "clogged": int(bool(rec.get("clogged"))),
+                "D_clog": float(rec.get("D_clog") or float("nan")),
+                "code_version": code_version(),
+                "command": "clog " + " ".join(sys.argv[1:]) if sys.argv else "clog trial"}))
+        return rec, info
     return model.run(spec, point.params, seed), info

@@ -225,3 +225,23 @@ comparisons:
   - label: "ridge length 0.5 d vs 1 d (screening, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-screening-phi0.07}
     b: {store: records/reference-case-ablation-ridge-length-0.5-phi0.07}
+snapshots:
+  - title: "This solver's sharing rule, φ̄ 0.07 (screening, snapped w/d 1.833): no clog"
+    campaign: campaigns/reference-case/screening-phi0.07.yaml
+    store: records/reference-case-screening-phi0.07
+    trial: 0
+    file: docs/reference-case/snapshots/screening-phi0.07-t0.nc
+    note: >
+      The same injection seed as the next figure's trial (seeds: point): the two differ only in
+      the sharing rule.
+  - title: "The paper's code's sharing rule, φ̄ 0.07 (screening, snapped w/d 1.833): clogged"
+    campaign: campaigns/reference-case/ablation-snapped-tclb-mapping-phi0.07.yaml
+    store: records/reference-case-ablation-snapped-tclb-mapping-phi0.07
+    trial: 0
+    file: docs/reference-case/snapshots/tclb-mapping-phi0.07-t0.nc
+  - title: "This solver's sharing rule, φ̄ 0.14 (screening, snapped w/d 1.833): clogged"
+    campaign: campaigns/reference-case/width-screening.yaml
+    point: ["w_d=1.8"]
+    store: records/reference-case-width-screening
+    trial: 0
+    file: docs/reference-case/snapshots/width-screening-w1.8-t0.nc

@@ -67,16 +67,23 @@ def verify(quick, group, names, json_path, plots_dir):
 @click.option("--vtk", "vtk_dir", type=click.Path(file_okay=False), default=None,
               help="Write ParaView output (particles .vtu, fluid .vti, trial.pvd) here.")
 @click.option("--every", type=click.IntRange(1), default=1000, show_default=True,
-              help="LBM steps between VTK snapshots.")
+              help="LBM steps between snapshots (VTK and --particles).")
+@click.option("--vtk-at-D", "vtk_at_d", default=None, metavar="D1,D2,...",
+              help="With --vtk: write only the first snapshot at or after each of these D̄ "
+                   "(e.g. where a finished trial's exit rate dipped).")
+@click.option("--particles", type=click.Path(dir_okay=False), default=None,
+              help="Write every snapshot's particles (and the cell) to this netCDF file, for "
+                   "the deposit figures (analysis.snapshots, make reference-case-page).")
 @click.option("--backend", type=click.Choice(BACKENDS), default=None,
               help="Run the LBM and the coupling here instead of on the campaign's scene.backend "
                    "(cuda: the cuda extra and an NVIDIA device; docs/gpu.md).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
 @user_errors
-def trial(file, assignments, trial_index, vtk_dir, every, backend, json_path):
+def trial(file, assignments, trial_index, vtk_dir, every, vtk_at_d, particles, backend, json_path):
     """Run one trial of a campaign point (optionally with VTK output) and print its outcome."""
-    from ..single import run_single
-    rec, info = run_single(file, assignments, trial_index, vtk_dir, every, backend=backend)
+    from ..single import parse_at_d, run_single
+    rec, info = run_single(file, assignments, trial_index, vtk_dir, every, backend=backend,
+                           particles=particles, vtk_at_d=parse_at_d(vtk_at_d))
     for k, v in info.items():
         click.echo(f"{k}: {v}")
     keys = ("status", "clogged", "failure_reason", "D_clog", "t_clog", "D_end", "t_end",

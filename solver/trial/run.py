@@ -302,7 +302,12 @@ class Trial:
             "fluid": {"u": sysm.fluid_velocity_si(), "solid_fraction": sysm.solid_fraction(),
                       "solid": sysm.fluid.solid.copy()},
             "dx_si": dx, "origin_si": np.array([(0.5 - self.cell.origin_x) * dx, 0.5 * dx, 0.5 * dx]),
-            "step": self.step_no, "t": sysm.t_si,
+            "step": self.step_no, "t": sysm.t_si, "D": self.progress.D, "exits": self.progress.n_exits,
+            # what a figure of the deposit needs: the cell (x from the lower recessed plane to
+            # x_hi, y and z periodic), the ridges' boxes and the clog criterion's stationary speed
+            "cell_si": {"d": self.d, "x_hi": self.x_hi, "h": self.cell.ny * dx, "l": self.cell.nz * dx,
+                        "ridge_boxes": self.obstacles_si.copy(),
+                        "v_stationary": self.scene.v_stop_frac * self.v_ref},
         })
 
     # -- checkpoint -----------------------------------------------------------------------------
