@@ -67,7 +67,8 @@ def points(spec: CampaignSpec) -> list[Point]:
 #: records under records/) stay what they were; a key set to anything else enters the identity.
 LATE_SCENE_KEYS = {"hydrodynamic_radius": "nominal", "walls": "bounce_back", "psm_weighting": "B2",
                    "solid_operator": "nebb", "backend": "cpu", "pressure_force": True,
-                   "mapping": "linear", "inject_velocity": "fluid", "clog_window_d": 20.0}
+                   "mapping": "linear", "inject_velocity": "fluid", "clog_window_d": 20.0,
+                   "n_sub_min": 1}
 
 
 def scene_identity(spec: CampaignSpec) -> dict:

@@ -197,6 +197,28 @@ def test_zero_surface_potential_is_allowed_by_campaign_and_solver():
     assert spec.scene.dlvo.psi == 0.0
 
 
+def test_n_sub_min_reaches_the_scene_and_the_identity_only_off_its_default():
+    """scene.n_sub_min (a floor on n_sub, an ablation) builds the Scene's field and its n_sub; at
+    its default 1 it stays out of the trial identity and of the scene's checkpoint name, so stored
+    campaigns and checkpoints keep theirs; it is numerics, not a reduced scene; 0 is refused
+    naming the field."""
+    from clogcampaign.expand import points, scene_identity, trials
+    from clogcampaign.models.lbm_dem import build_scene
+    from clogcampaign.spec import scene_differences
+    base = parse_campaign(LBM_BASE)
+    floor = parse_campaign(LBM_BASE.replace("model: lbm-dem\n", "model: lbm-dem\nscene: {n_sub_min: 8}\n"))
+    assert "n_sub_min" not in scene_identity(base) and scene_identity(floor)["n_sub_min"] == 8
+    (pt,) = points(floor)
+    sc = build_scene(floor, pt.params)
+    assert sc.n_sub_min == 8 and sc.derived["n_sub"] == 8 and "n_sub_min" in sc.identity()
+    plain = build_scene(base, points(base)[0].params)
+    assert plain.n_sub_min == 1 and "n_sub_min" not in plain.identity()
+    assert [t.trial_id for t in trials(base)] != [t.trial_id for t in trials(floor)]
+    assert scene_differences(floor.scene) == scene_differences(base.scene)
+    with pytest.raises(CampaignError, match="scene.n_sub_min"):
+        parse_campaign(LBM_BASE.replace("model: lbm-dem\n", "model: lbm-dem\nscene: {n_sub_min: 0}\n"))
+
+
 def test_clog_window_reaches_the_scene_and_the_identity_only_off_its_default():
     """scene.clog_window_d (the clog criterion's window, d/⟨v⟩) builds the Scene's field; at its
     default 20 it stays out of the trial identity (stored campaigns keep their identities and

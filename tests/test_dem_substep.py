@@ -49,6 +49,16 @@ def test_contact_bound():
     assert reason.startswith("contact") and n == math.ceil(20 * DT / tc)
 
 
+def test_the_scene_floor_sets_n_sub_only_above_the_bounds():
+    """n_sub_min (an ablation: 8 is §2.3's rule read for Ad_w = 0): it sets n_sub where it is
+    above every bound and names itself; below them the bounds decide as before."""
+    assert choose_n_sub(0.0, DT, 5e-6, 0.05, n_sub_min=1) == choose_n_sub(0.0, DT, 5e-6, 0.05)
+    n, reason = choose_n_sub(0.0, DT, 5e-6, 0.05, n_sub_min=8)
+    assert n == 8 and reason.startswith("floor: the scene's n_sub_min 8")
+    n, reason = choose_n_sub(70.0, DT, 5e-6, 0.013, hamaker_wall=18.7e-21, n_sub_min=2)
+    assert n == 3 and reason.startswith("dlvo_wall")
+
+
 def test_bad_n_sub_input():
     with pytest.raises(ParameterError):
         choose_n_sub(-1.0, DT, 5e-6, 0.05)

@@ -146,6 +146,14 @@ sections:
     store: records/reference-case-ablation-snapped-inject-at-rest-phi0.07
     note: >
       The injection ablation at φ̄ 0.07, paired with the screening φ̄ 0.07 section.
+  - title: "Ablation: n_sub 8 for 2, the paper's §2.3 rule read for Ad_w 0 (screening, snapped w/d 1.833), φ̄ 0.07"
+    store: records/reference-case-ablation-snapped-n-sub-8-phi0.07
+    note: >
+      The sub-stepping ablation, paired with the screening φ̄ 0.07 section. Here n_sub is set by
+      the contact bound, 20 DEM steps per Hertz contact: 2 at the screening tier, 1 at the paper
+      tier. The paper's §2.3 ends "a maximum n_sub = 8 is employed for Ad_w ≲ 9"; read literally
+      that is 8 for this mechanical scene (Ad_w 0), where the project applies the rule only to an
+      electrostatic wall (docs/design.md §4.6). scene.n_sub_min 8 runs that reading.
   - title: "Ablation: calibrated hydrodynamic radius R + ΔR (screening numerics, snapped w/d 1.833), φ̄ 0.07"
     store: records/reference-case-ablation-snapped-calibrated-radius-phi0.07
     note: >
@@ -213,6 +221,9 @@ comparisons:
   - label: "injected at rest vs at the local fluid velocity (screening, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-screening-phi0.07}
     b: {store: records/reference-case-ablation-snapped-inject-at-rest-phi0.07}
+  - label: "n_sub 8 vs 2 (the paper's rule read for Ad_w 0; screening, snapped w/d 1.833), φ̄ 0.07"
+    a: {store: records/reference-case-screening-phi0.07}
+    b: {store: records/reference-case-ablation-snapped-n-sub-8-phi0.07}
   - label: "calibrated hydrodynamic radius vs nominal (screening numerics, snapped w/d 1.833), φ̄ 0.07"
     a: {store: records/reference-case-screening-phi0.07}
     b: {store: records/reference-case-ablation-snapped-calibrated-radius-phi0.07}

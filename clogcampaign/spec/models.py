@@ -112,6 +112,9 @@ class SceneSpec(_Strict):
         "the clog criterion's window, in d/<v>: clogged after that long with no exit and the "
         "moving front advancing < 1 d (solver.trial.progress; the paper gives no window). A "
         "longer window is a diagnostic of how long a stall holds"))
+    n_sub_min: int = Field(_Scene.n_sub_min, ge=1, le=100, strict=True, description=(
+        "a floor on n_sub, the DEM sub-steps per LBM step (1: its bounds alone, "
+        "solver.dem.substep); an ablation: 8 is the paper's §2.3 rule read for a mechanical scene"))
     dlvo: DLVOSpec = DLVOSpec()
     dem: DEMSpec = DEMSpec()
 

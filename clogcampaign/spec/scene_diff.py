@@ -34,7 +34,7 @@ def scene_differences(scene: SceneSpec) -> list[str]:
     :data:`NOT_GIVEN_BY_PAPER`. An empty list means the full paper scene; otherwise the scene is
     *reduced*."""
     skip = {"fidelity", "resolution", "collision", "tau", "precision", "backend", "hydrodynamic_radius",
-            "walls", "psm_weighting", "solid_operator", "mapping"}
+            "walls", "psm_weighting", "solid_operator", "mapping", "n_sub_min"}
     paper = _flat(SceneSpec().model_dump())
     mine = _flat(scene.model_dump())
     return [f"{k}={mine[k]!r} (project default {paper[k]!r}; not given by the paper)"

@@ -1,6 +1,6 @@
 """Choice of n_sub, the number of DEM sub-steps per LBM step (docs/design.md §4.6).
 
-n_sub = max of three bounds, and ``reason`` names the one that set it:
+n_sub = max of three bounds and a floor, and ``reason`` names the one that set it:
 
 * ``paper``: the rule at the end of §2.3 — 8 for Ad_w ≤ 9, 1 for Ad_w ≥ 70, linear in between
   (rounded up). It is a floor only where the wall is electrostatic (Ad_w > 0); without any DLVO
@@ -11,6 +11,8 @@ n_sub = max of three bounds, and ``reason`` names the one that set it:
   largest |dF_e/dζ| of the (ramped) DLVO force between ζ = 0 and 5σ (the primary minimum; the
   stiffest point is just outside the ramp start 0.6σ). Velocity Verlet is unstable for ω δt > 2;
   the default 1.0 keeps a factor 2.
+* ``floor``: the scene's ``n_sub_min`` (1: none), an ablation; 8 is the §2.3 rule read for a
+  mechanical scene (Ad_w = 0 ≤ 9), which the ``paper`` bound does not apply (docs/design.md §4.6).
 """
 from __future__ import annotations
 
@@ -46,7 +48,7 @@ def dlvo_stiffness(kind: str, hamaker: float, diameter: float, constants=None) -
 def choose_n_sub(ad_w: float, dt_lbm: float, diameter: float, v_scene: float,
                  hamaker_wall: float = 0.0, hamaker_pair: float = 0.0,
                  material: Material | None = None, constants=None,
-                 steps_per_contact: int = 20, omega_dt_max: float = 1.0):
+                 steps_per_contact: int = 20, omega_dt_max: float = 1.0, n_sub_min: int = 1):
     """(n_sub, reason): sub-steps per LBM step of ``dt_lbm`` (s) for particles of ``diameter`` (m)
     at scene velocity ``v_scene`` (m/s), Hamaker constants in J. ``reason`` is
     ``"<bound>: <why>"`` with bound ∈ {paper, contact, dlvo_wall, dlvo_pair, none}."""
@@ -72,6 +74,8 @@ def choose_n_sub(ad_w: float, dt_lbm: float, diameter: float, v_scene: float,
             om = math.sqrt(k / meff)
             cands.append((int(math.ceil(om * dt_lbm / omega_dt_max - 1e-12)), f"dlvo_{kind}",
                           f"k = {k:.3e} N/m, omega = {om:.3e} 1/s, omega*dt <= {omega_dt_max:g}"))
+    if n_sub_min > 1:
+        cands.append((int(n_sub_min), "floor", f"the scene's n_sub_min {int(n_sub_min)}"))
     best = max(cands, key=lambda c: c[0])
     n = max(1, best[0])
     if best[0] <= 1 and all(c[0] <= 1 for c in cands):

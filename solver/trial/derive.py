@@ -89,7 +89,8 @@ def _substeps(point: dict, scene, d: float, v: float, dt: float, derived: dict) 
     from ..dlvo import DLVOConstants
     n_sub, reason = choose_n_sub(derived["Ad_w"], dt, d, v, hamaker_wall=derived["A132"],
                                  hamaker_pair=derived["A131"], material=material(point, scene),
-                                 constants=DLVOConstants(**_dlvo_constants(scene)))
+                                 constants=DLVOConstants(**_dlvo_constants(scene)),
+                                 n_sub_min=scene.n_sub_min)
     return {"n_sub": n_sub, "n_sub_reason": reason}
 
 

@@ -46,7 +46,7 @@ def poiseuille_profile(x, width: float, v_mean: float):
 #: before the field existed still resumes (the campaign side's counterpart for trial identities is
 #: ``clogcampaign.expand.LATE_SCENE_KEYS``).
 LATE_FIELDS: dict = {"walls": "bounce_back", "psm_weighting": "B2", "solid_operator": "nebb",
-                     "backend": "cpu", "inject_velocity": "fluid"}
+                     "backend": "cpu", "inject_velocity": "fluid", "n_sub_min": 1}
 
 
 #: the interpolation of sub-grid walls in a coupled trial: linear Bouzidi, whose wall mask is the
@@ -94,6 +94,9 @@ class Scene:
     youngs_modulus: float = Material.youngs_modulus
     poisson: float = Material.poisson
     restitution: float = Material.restitution
+    # a floor on n_sub, the DEM sub-steps per LBM step (solver.dem.substep; 1: the bounds alone):
+    # an ablation; 8 is the paper's §2.3 rule read for a mechanical scene (docs/design.md §4.6)
+    n_sub_min: int = 1
     # hydrodynamic radius of the lattice spheres: "nominal" (the paper's method) or "calibrated"
     # (mapped with R + radius_offset_lu; ΔR from clogcampaign's committed table, docs/design.md)
     hydrodynamic_radius: str = "nominal"
@@ -137,6 +140,8 @@ class Scene:
         for k in ("clog_window_d", "clog_front_tol_d", "v_stop_frac", "inject_every_d", "max_steps_factor"):
             if not (getattr(self, k) > 0):
                 raise ParameterError(k, f"must be > 0, got {getattr(self, k)!r}")
+        if not (isinstance(self.n_sub_min, (int, np.integer)) and 1 <= self.n_sub_min <= 100):
+            raise ParameterError("n_sub_min", f"must be an integer in 1..100, got {self.n_sub_min!r}")
         if self.collision not in ("bgk", "trt"):
             raise ParameterError("collision", f"must be 'bgk' or 'trt', got {self.collision!r}")
         if self.precision not in ("f64", "f32"):
@@ -266,7 +271,8 @@ class Scene:
             clog_window_d=float(getattr(s, "clog_window_d", cls.clog_window_d)),
             dlvo=_dlvo.DLVOConstants(**s.dlvo.model_dump()),
             youngs_modulus=float(s.dem.youngs_modulus), poisson=float(s.dem.poisson),
-            restitution=float(s.dem.restitution))
+            restitution=float(s.dem.restitution),
+            n_sub_min=int(getattr(s, "n_sub_min", cls.n_sub_min)))
         if kw["St"] is None and kw["G"] is None:
             kw["St"] = cls.St
         kw.update(options)
@@ -287,7 +293,7 @@ class Scene:
         c = self.dlvo
         return SimpleNamespace(
             resolution=self.resolution, d=self.d, rho_f=self.rho_f, nu=self.nu, tau=self.tau,
-            density_ratio=self.density_ratio, stop_D=self.stop_D,
+            density_ratio=self.density_ratio, stop_D=self.stop_D, n_sub_min=self.n_sub_min,
             dlvo=SimpleNamespace(kappa=c.kappa, permittivity=c.permittivity, psi=c.psi,
                                  sigma=c.sigma, cutoff=c.cutoff, inner_ramp=c.inner_ramp),
             dem=SimpleNamespace(youngs_modulus=self.youngs_modulus, poisson=self.poisson,
