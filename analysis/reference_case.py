@@ -180,6 +180,30 @@ def plot_series(ds: xr.Dataset, path: Path, title: str, view: str = "exits") -> 
     plt.close(fig)
 
 
+def failed_rows(ds: xr.Dataset) -> list[str]:
+    """One line per failed trial: how far it ran (D̄, exits, not clogged by then) and its
+    diagnosis, so a failure reads as what it is, not as a missing outcome."""
+    status = np.asarray(ds["status"]).astype(str)
+    if not (status == "failed").any():
+        return []
+    reason = np.asarray(ds["failure_reason"]).astype(str)
+    d_end = np.asarray(ds["D_end"], float)
+    ex = np.asarray(ds["ts_exits"], float)
+    last = np.where(np.isfinite(ex), ex, -np.inf).max(axis=-1)
+    dims = list(ds["status"].dims)
+    L = ["", "Failed trials (not outcomes; how far each ran and its diagnosis):", ""]
+    for ix in np.argwhere(status == "failed"):
+        ix = tuple(int(i) for i in ix)
+        e = f"{last[ix]:.0f} exits" if np.isfinite(last[ix]) else "no exit series"
+        pos = dict(zip(dims, ix))
+        at = ", ".join([f"{k} {float(ds[k].values[i]):g}" for k, i in pos.items()
+                        if k not in ("trial", "phi") and ds.sizes[k] > 1]
+                       + [f"φ̄ {float(ds['phi'].values[pos['phi']]):g}"])
+        L.append(f"- {at}, trial {pos['trial']}: stopped at "
+                 f"D̄ {d_end[ix]:.1f} after {e}, not clogged by then: {reason[ix]}")
+    return L
+
+
 def arch_timeline_rows(ds: xr.Dataset) -> list[str]:
     """Per grid point and φ̄, the arch timelines of its done trials (docs/dataset.md
     ``arches_*``), or [] when no trial recorded one."""
@@ -369,6 +393,7 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
                          f"{c.phi:g} | {c.clogged} / {c.done} | {c.failed} | {c.pending} | {fmt_number(c.p)} | "
                          f"[{fmt_number(lo)}, {fmt_number(hi)}] | {', '.join(f'{x:.0f}' for x in c.d_clog) or '–'} | "
                          f"{', '.join(f'{x:.0f}' for x in ex) or '–'} | {fmt_number(c.wall_time, 0)} |")
+        L += failed_rows(ds)
         L += arch_timeline_rows(ds)
         png = figdir / f"{Path(sec.store).name}-exits.png"
         vpng = figdir / f"{Path(sec.store).name}-velocity.png"

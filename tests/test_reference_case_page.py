@@ -298,3 +298,21 @@ def test_rule_force_section_renders_the_tools_json_and_a_bad_file_is_exit_2(tmp_
     assert rc.main(args + ["--rule-json", str(tmp_path / "bad.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: --rule-json:") and not doc.exists()
+
+
+def test_a_failed_trial_reads_with_how_far_it_ran_and_its_diagnosis(tmp_path):
+    import xarray as xr
+    _store(tmp_path, "base", 0.10)
+    ds = xr.open_dataset(tmp_path / "base" / "dataset.nc").load()
+    assert rc.failed_rows(ds) == []
+    cell = dict(w_d=1.7, phi=0.07, trial=4)
+    for k in ("status", "failure_reason"):            # fixed-width strings would truncate
+        ds[k] = ds[k].astype(object)
+    ds["status"].loc[cell] = "failed"
+    ds["failure_reason"].loc[cell] = "fluid local fluid density 1.8 at node (2, 40, 138)"
+    ds["D_end"].loc[cell] = 170.94
+    ex = ds["ts_exits"].sel(**cell).values
+    rows = rc.failed_rows(ds)
+    assert rows[1].startswith("Failed trials")
+    assert rows[-1] == (f"- w_d 1.7, φ̄ 0.07, trial 4: stopped at D̄ 170.9 after {np.nanmax(ex):.0f} exits, "
+                        "not clogged by then: fluid local fluid density 1.8 at node (2, 40, 138)")
