@@ -186,8 +186,12 @@ class _DaskExecutor:
 def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 1,
                  executor: str = "local", scheduler: str | None = None, slurm: dict | None = None,
                  retry_failed: bool = False, progress: bool = True,
-                 max_trials: int | None = None) -> RunSummary:
-    """Run every pending trial of ``spec`` into ``store`` (which must already exist)."""
+                 max_trials: int | None = None, only: dict | None = None) -> RunSummary:
+    """Run every pending trial of ``spec`` into ``store`` (which must already exist).
+
+    ``only`` ({axis: grid value}, from ``clog run --point``) restricts the run to the trials of
+    the grid points with those values; the others stay pending. Identities and seeds do not
+    depend on it, so the same store later resumes the rest."""
     if is_adaptive(spec):
         return _run_adaptive(spec, text, store, workers=workers, executor=executor,
                              scheduler=scheduler, slurm=slurm, progress=progress,
@@ -202,7 +206,9 @@ def run_campaign(spec: CampaignSpec, text: str, store: Store, *, workers: int = 
         finished = {k: v for k, v in finished.items() if v.get("status") != "failed"}
     # breadth-first: trial 0 of every point, then trial 1, ... so a partial store covers the
     # whole grid evenly (identity and seeds do not depend on the order)
-    pending = sorted((t for t in all_trials if t.trial_id not in finished), key=lambda t: t.trial)
+    pending = sorted((t for t in all_trials if t.trial_id not in finished
+                      and all(t.point.params.get(a) == v for a, v in (only or {}).items())),
+                     key=lambda t: t.trial)
     summary.done = sum(1 for r in finished.values() if r.get("status") == "done")
     summary.failed = sum(1 for r in finished.values() if r.get("status") == "failed")
     if max_trials is not None:

@@ -7,30 +7,33 @@ from .models import get_model
 from .spec import grid_values, load_campaign
 
 
-def _parse_assignments(spec, assignments) -> dict:
+def parse_assignments(spec, assignments, option: str = "--point") -> dict:
+    """``AXIS=VALUE`` strings (repeatable ``--point``) as {axis: the grid value they name};
+    a malformed string, an axis not in the grid or a value not on it is a CampaignError
+    naming ``option``."""
     values = grid_values(spec)
     chosen = {}
     for a in assignments:
         if "=" not in a:
-            raise CampaignError("--point", f"{a!r} is not AXIS=VALUE")
+            raise CampaignError(option, f"{a!r} is not AXIS=VALUE")
         axis, _, val = a.partition("=")
         axis = axis.strip()
         if axis not in values:
-            raise CampaignError("--point", f"axis {axis!r} is not in the grid; grid axes: {', '.join(values)}")
+            raise CampaignError(option, f"axis {axis!r} is not in the grid; grid axes: {', '.join(values)}")
         try:
             v = float(val)
         except ValueError:
-            raise CampaignError("--point", f"{axis}: {val!r} is not a number") from None
+            raise CampaignError(option, f"{axis}: {val!r} is not a number") from None
         match = [x for x in values[axis] if abs(x - v) <= 1e-9 * max(1.0, abs(x))]
         if not match:
-            raise CampaignError("--point", f"{axis}={v:g} is not a grid value; values: "
+            raise CampaignError(option, f"{axis}={v:g} is not a grid value; values: "
                                 + ", ".join(f"{x:g}" for x in values[axis]))
         chosen[axis] = match[0]
     return chosen
 
 
 def select_point(spec, assignments):
-    chosen = _parse_assignments(spec, assignments)
+    chosen = parse_assignments(spec, assignments)
     values = grid_values(spec)
     for axis, vals in values.items():
         if axis not in chosen and len(vals) > 1:

@@ -275,3 +275,25 @@ def test_health_series_of_records_become_dataset_variables(tmp_path):
     assert ds["hs_t"].attrs["units"] == "s" and ds["hs_particle_v_max"].attrs["units"] == "m s-1"
     assert float(ds["rho_dev_max"].isel(phi=0).sel(trial=t0.trial)) == 1.2
     assert np.isnan(float(ds["mach_max"].isel(phi=0).sel(trial=t0.trial)))
+
+
+def test_run_point_runs_only_that_points_trials_and_the_store_resumes_the_rest(tmp_path):
+    """``clog run --point AXIS=VALUE``: only the trials of the matching grid points run, with the
+    identities and seeds of the whole campaign, so a plain ``clog run`` later adds the rest; a
+    value off the grid is one line naming --point, exit 2, and no store is made."""
+    text = ("name: pt\nseed: 4\ntrials: 2\nmodel: synthetic-logistic\n"
+            "synthetic: {phi50: 0.12, width: 0.03}\ngrid: {phi: [0.1, 0.2]}\n")
+    camp = write_campaign(tmp_path, name="pt", text=text)
+    bad = run_clog("run", str(camp), "--point", "phi=0.3", "--no-progress", cwd=tmp_path)
+    assert bad.returncode == 2 and "--point" in bad.stderr and "0.1, 0.2" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "runs" / "pt").exists()
+    run_clog("run", str(camp), "--point", "phi=0.2", "--no-progress", cwd=tmp_path, check=True)
+    store = Store(tmp_path / "runs" / "pt")
+    planned = expand_trials(load_campaign(camp)[0])
+    ran = {p.stem for p in store.trials_dir.glob("*.json")}
+    assert ran == {t.trial_id for t in planned if t.point.params["phi"] == 0.2}
+    first = {tid: store.read_record(tid) for tid in ran}
+    run_clog("run", str(camp), "--no-progress", cwd=tmp_path, check=True)
+    assert {p.stem for p in store.trials_dir.glob("*.json")} == {t.trial_id for t in planned}
+    assert all(store.read_record(tid) == rec for tid, rec in first.items())

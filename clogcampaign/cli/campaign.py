@@ -73,10 +73,13 @@ def plan(file, power, phi50, width, n_rep, json_path):
 @click.option("--retry-failed", is_flag=True, help="Rerun trials recorded as failed.")
 @click.option("--max-trials", type=click.IntRange(min=1), default=None,
               help="Run at most this many pending trials, then stop (the rest stay pending).")
+@click.option("--point", "assignments", multiple=True, metavar="AXIS=VALUE",
+              help="Run only the trials of the grid points with this value of an axis (repeat "
+                   "for several axes); the rest stay pending, in the same store.")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
 @user_errors
 def run(file, store, workers, executor, scheduler, slurm, force_new, retry_failed, max_trials,
-        no_progress):
+        assignments, no_progress):
     """Run (or resume) every pending trial of a campaign, then collect the dataset."""
     from ..collect import collect
     from ..runner import run_campaign
@@ -89,6 +92,13 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
                             "were chosen from the outcomes without the failed trials)")
     if scheduler and slurm:
         raise CampaignError("--slurm", "give either --scheduler or --slurm, not both")
+    only = None
+    if assignments:
+        if is_adaptive(spec):
+            raise CampaignError("--point", "not available with sampling: adaptive (its rounds "
+                                "are chosen from the outcomes of every point)")
+        from ..single import parse_assignments
+        only = parse_assignments(spec, assignments)
     slurm_opts = None
     if slurm:
         from ..slurm import parse_slurm_json
@@ -113,7 +123,7 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
     st.create(text, mode)
     summary = run_campaign(spec, text, st, workers=workers, executor=executor, scheduler=scheduler,
                            slurm=slurm_opts, retry_failed=retry_failed, progress=not no_progress,
-                           max_trials=max_trials)
+                           max_trials=max_trials, only=only)
     for p in summary.corrupt:
         click.echo(f"warning: corrupt trial record moved aside and rerun: {p}", err=True)
     if summary.interrupted:
