@@ -27,7 +27,11 @@ MOMENT_RULE = (
     f"against the trial's median rate after D̄ {SETTLE_D:g} (one passage through the cell, l/d 20). "
     f"A dip is a snapshot where that ratio is the lowest within ± {SEP_D:g} transit times and below "
     f"{THRESHOLD:g}; the deepest {N_DIPS} are shown (the lowest one where none is below "
-    f"{THRESHOLD:g}), with the last snapshot: the clog, or the end of the run")
+    f"{THRESHOLD:g}), with the last snapshot: the clog, or the end of the run. A trial that ends "
+    f"arrested is also shown where its final decline began (onset): the first snapshot from which "
+    f"the ratio stays below {THRESHOLD:g} to the end, so a gradual arrest, whose deepest point is "
+    "the end itself, still shows the deposit as the rate gave way; dips within the same separation "
+    "of the onset or the end are not shown")
 
 
 class SnapshotSpec(BaseModel):
@@ -44,6 +48,11 @@ class SnapshotSpec(BaseModel):
     note: str = ""
 
 
+#: how the figure marks and names each kind of moment
+MOMENT_COLOURS = {"dip": "tab:red", "onset": "tab:orange", "end": "0.5"}
+MOMENT_NAMES = {"dip": "dip", "onset": "onset of the final decline", "end": "last snapshot"}
+
+
 @dataclass(frozen=True)
 class Moment:
     index: int          # snapshot index
@@ -51,7 +60,7 @@ class Moment:
     t: float
     exits: int
     ratio: float        # exit rate / the trial's median rate (nan where undefined)
-    kind: str           # "dip" or "end"
+    kind: str           # "dip", "onset" (of the final decline) or "end"
 
 
 def load_series(path) -> xr.Dataset:
@@ -93,15 +102,32 @@ def exit_rate_ratio(t, D, exits, window_d: float = WINDOW_D, settle_d: float = S
     return out
 
 
+def final_decline_onset(ratio, threshold: float = THRESHOLD) -> int | None:
+    """The index of the first snapshot from which ``ratio`` (:func:`exit_rate_ratio`) stays below
+    ``threshold`` to the last one: where a trial that ends arrested began its final decline.
+    None when the last ratio is not below ``threshold`` (the trial did not end arrested) or when
+    only the last snapshot is."""
+    r = np.asarray(ratio, float)
+    below = np.isfinite(r) & (r < threshold)
+    if not len(r) or not below[-1]:
+        return None
+    above = np.flatnonzero(~below)
+    i = int(above[-1]) + 1 if len(above) else int(np.flatnonzero(np.isfinite(r))[0])
+    return i if i < len(r) - 1 else None
+
+
 def dip_moments(t, D, exits, n: int = N_DIPS, window_d: float = WINDOW_D, sep_d: float = SEP_D,
                 threshold: float = THRESHOLD, settle_d: float = SETTLE_D) -> list[Moment]:
-    """The deepest ``n`` dips of the exit rate (:data:`MOMENT_RULE`) and the last snapshot, in time
-    order. With no snapshot below ``threshold`` the lowest one is shown as the dip, so every
+    """The deepest ``n`` dips of the exit rate (:data:`MOMENT_RULE`), the onset of the final
+    decline of a trial that ends arrested (:func:`final_decline_onset`) and the last snapshot, in
+    time order. With no snapshot below ``threshold`` the lowest one is shown as the dip, so every
     figure has the moment the flow came closest to arrest."""
     t, D, e = (np.asarray(a, float) for a in (t, D, exits))
     r = exit_rate_ratio(t, D, e, window_d, settle_d)
     tau = transit_time(t, D)
     last = len(t) - 1
+    onset = final_decline_onset(r, threshold)
+    fixed = [last] + ([onset] if onset is not None else [])
     finite = np.flatnonzero(np.isfinite(r))
     cand = [i for i in finite if r[i] < threshold
             and r[i] <= np.nanmin(r[np.abs(t - t[i]) <= sep_d * tau])]
@@ -111,11 +137,10 @@ def dip_moments(t, D, exits, n: int = N_DIPS, window_d: float = WINDOW_D, sep_d:
     for i in sorted(cand, key=lambda i: (r[i], t[i])):
         if len(chosen) >= n:
             break
-        if abs(t[i] - t[last]) > sep_d * tau and all(abs(t[i] - t[j]) > sep_d * tau for j in chosen):
+        if all(abs(t[i] - t[j]) > sep_d * tau for j in chosen + fixed):
             chosen.append(int(i))
-    out = [Moment(i, float(D[i]), float(t[i]), int(e[i]), float(r[i]), "dip") for i in sorted(chosen)]
-    out.append(Moment(last, float(D[last]), float(t[last]), int(e[last]), float(r[last]), "end"))
-    return out
+    kinds = {i: "dip" for i in chosen} | ({onset: "onset"} if onset is not None else {}) | {last: "end"}
+    return [Moment(i, float(D[i]), float(t[i]), int(e[i]), float(r[i]), k) for i, k in sorted(kinds.items())]
 
 
 def cell_in_d(ds: xr.Dataset) -> dict:
@@ -153,7 +178,7 @@ def snapshot_figure(ds: xr.Dataset, path: Path, title: str, moments: list[Moment
     ax = fig.add_subplot(gs[0])
     ax.plot(t, e, "-", color="0.2", lw=1.2)
     for m in moments:
-        ax.axvline(m.t, color="tab:red" if m.kind == "dip" else "0.5", lw=0.8, ls="--")
+        ax.axvline(m.t, color=MOMENT_COLOURS[m.kind], lw=0.8, ls="--")
         ax.annotate(f"D̄ {m.D:.0f}", (m.t, ax.get_ylim()[1]), fontsize=7, ha="center", va="bottom")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("particle exits")
@@ -163,7 +188,7 @@ def snapshot_figure(ds: xr.Dataset, path: Path, title: str, moments: list[Moment
         draw_cell_views(top, side, cell, x, y, z, colors=np.where(still, "#8b1a1a", "#4a7fb5"),
                         edges=np.where(still, "k", "none"))
         rate = "n/a" if not np.isfinite(m.ratio) else f"{m.ratio:.2f}× the median"
-        top.set_title(f"{'dip' if m.kind == 'dip' else 'last snapshot'}: D̄ {m.D:.1f}, t {m.t * 1e3:.2f} ms, "
+        top.set_title(f"{MOMENT_NAMES[m.kind]}: D̄ {m.D:.1f}, t {m.t * 1e3:.2f} ms, "
                       f"{m.exits} exits, exit rate {rate}; {len(z)} particles, {int(still.sum())} "
                       "stationary (dark red)", fontsize=8)
         top.set_ylabel("y / d")
@@ -247,7 +272,7 @@ def snapshot_section(entries, root: Path, figdir: Path, ds_of) -> list[str]:
             L.append(f"| {m.kind} | {m.D:.1f} | {m.t * 1e3:.2f} | {m.exits} | {r} | {len(x)} | {int(still.sum())} |")
         L += ["", f"![Deposit at the exit rate's dips, {e.title}]({figdir.name}/{png.name})", "",
               "*Top: the exit count against time, the moments dashed (red: a dip of the exit rate; "
-              "grey: the last snapshot). Below, at each moment, the cell in plan (z–y, the span "
+              "orange: the onset of the final decline; grey: the last snapshot). Below, at each moment, the cell in plan (z–y, the span "
               "periodic) and side view (z–x, the recessed walls as lines, the ridges grey). Look "
               "at where the stationary particles are: upstream of the ridges, and whether they "
               "reach across the aperture.*", ""]

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.snapshots import (SnapshotSpec, dip_moments, exit_rate_ratio, load_series,
-                                snapshot_command, snapshot_figure, snapshot_section, transit_time)
+from analysis.snapshots import (SnapshotSpec, dip_moments, exit_rate_ratio, final_decline_onset,
+                                load_series, snapshot_command, snapshot_figure, snapshot_section, transit_time)
 from campaign_helpers import TINY_LBM, run_clog, write_campaign
 from clogcampaign.particle_series import FORMAT, AtD, ParticleSeries, Tee
 
@@ -86,6 +86,26 @@ def test_the_dip_is_where_the_exit_rate_fell_and_the_end_is_always_shown():
     # a steady trial has no dip below the threshold: its lowest rate is shown instead
     steady = dip_moments(t, t * 1e3, np.floor(6e3 * t))
     assert [x.kind for x in steady] == ["dip", "end"] and steady[0].ratio > 0.5
+
+
+def test_a_gradual_arrest_shows_where_its_final_decline_began():
+    """Exits at 6 per D̄ until t 60 ms, the rate then falling linearly to 0 at 80 ms, and arrest
+    (no exit, D̄ standing) to 86 ms: the deepest point is the end itself, so no dip is shown, but
+    the onset is the first snapshot from which the rate stays below half the median, ~70 ms
+    (the 5 ms window smears it by up to 2.5 ms)."""
+    t = np.arange(0.0, 86.0, 0.5) * 1e-3
+    speed = np.clip((80e-3 - t) / 20e-3, 0.0, 1.0)            # D̄ per ms, relative
+    D = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * 0.5)])
+    e = np.floor(6.0 * D)
+    r = exit_rate_ratio(t, D, e)
+    m = dip_moments(t, D, e)
+    assert [x.kind for x in m] == ["onset", "end"]
+    on = m[0]
+    assert on.index == final_decline_onset(r)
+    assert 67e-3 <= on.t <= 73e-3 and on.ratio < 0.5 and r[on.index - 1] >= 0.5
+    assert (r[on.index:] < 0.5).all()
+    # a trial that recovers has no onset: the pause of _pausing_trial is a dip, not a decline
+    assert final_decline_onset(exit_rate_ratio(*_pausing_trial())) is None
 
 
 def test_taking_snapshots_leaves_the_trajectory_bit_identical(one_numba_thread):
