@@ -1,4 +1,5 @@
-"""``clog status``: done / failed / running / pending per axis value, and damaged trial records.
+"""``clog status``: done / failed / running / pending per axis value, damaged trial records, and
+(``--progress``) where each trial with a checkpoint has got to.
 
 Read-only: a truncated or altered record is counted as ``corrupt`` and named (``clog run`` moves it
 aside as ``trials/<id>.corrupt`` and reruns its trial), never silently counted as pending; records
@@ -6,10 +7,12 @@ moved aside earlier are listed too.
 """
 from __future__ import annotations
 
+import time
 from collections import Counter
 
 from .expand import trials as expand_trials
 from .spec import AXIS_RANGES, CampaignSpec, grid_values
+from .errors import CampaignError
 from .store import CorruptRecord, Store
 
 
@@ -74,3 +77,47 @@ def status_table(spec: CampaignSpec, store: Store) -> str:
                      "were or will be rerun):")
         lines += [f"  {p}" for p in moved]
     return "\n".join(lines)
+
+
+def checkpointed_trials(store: Store) -> list:
+    """The checkpoint files of ``store``: trials running now or interrupted (``clog run`` resumes
+    an interrupted one from its checkpoint)."""
+    d = store.checkpoints_dir
+    return sorted(d.glob("*.ckpt")) if d.exists() else []
+
+
+def progress_lines(spec: CampaignSpec, store: Store, now: float | None = None) -> list[str]:
+    """One line per trial with a checkpoint: running or interrupted, its point and index, and
+    where it had got to at its last checkpoint (D̄ of stop D̄, exits, particles, steps, wall time
+    and the wall seconds per step so far), read through the model. Nothing is changed."""
+    from .models import get_model
+    files = checkpointed_trials(store)
+    if not files:
+        return []
+    reader = getattr(get_model(spec.model), "checkpoint_progress", None)
+    planned = {t.trial_id: t for t in expand_trials(spec)} if spec.sampling.mode != "adaptive" else {}
+    varying = [a for a, v in grid_values(spec).items() if len(v) > 1] or list(spec.grid)
+    running = store.running()
+    now = time.time() if now is None else now
+    lines = [f"{len(files)} trial(s) with a checkpoint (where each had got to when it was written):"]
+    for f in files:
+        tid = f.stem
+        t = planned.get(tid)
+        who = (" ".join(f"{a}={t.point.params[a]:g}" for a in varying) + f" trial {t.trial}") if t \
+            else f"trial {tid[:12]}…"
+        state = "running" if tid in running else "interrupted (`clog run` resumes it from here)"
+        age = now - f.stat().st_mtime
+        if reader is None:
+            lines.append(f"  {who}: {state}; checkpoint {age:.0f} s old (model {spec.model} has no reader)")
+            continue
+        try:
+            g = reader(f)
+        except CampaignError as exc:
+            lines.append(f"  {who}: {state}; unreadable checkpoint ({exc.message})")
+            continue
+        per_step = f", {g['wall_s'] / g['step']:.3g} s/step" if g["step"] else ""
+        lines.append(f"  {who}: {state}; D̄ {g['D']:.1f} of {spec.scene.stop_D:g}, {g['exits']} exits, "
+                     f"{g['injected']} injected, {g['present']} present ({g['moving']} moving), "
+                     f"criterion {g['state']}; step {g['step']}, t {g['t'] * 1e3:.3g} ms, "
+                     f"{g['wall_s']:.0f} s of wall time{per_step}; checkpoint {age:.0f} s old")
+    return lines

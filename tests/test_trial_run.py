@@ -183,6 +183,26 @@ def test_a_checkpoint_of_another_seed_is_refused():
         run_trial(sc, 4, checkpoint=_MemCheckpoint(blob=ck.blob))
 
 
+def test_checkpoint_progress_says_where_the_trial_had_got_to():
+    """What ``clog status --progress`` prints is the trial's own state at its checkpoint: the same
+    step, t, D̄ and exits as a snapshot taken at that step; bytes that are not a checkpoint are
+    refused."""
+    from solver.trial.checkpoint import CheckpointError
+    from solver.trial.run import checkpoint_progress
+    snaps = []
+    ck = _MemCheckpoint(kill_after=2)                   # saves at steps 120 and 240
+    with pytest.raises(_Kill):
+        run_trial(Scene(**FLOW), 11, checkpoint=ck, snapshot=(240, snaps.append))
+    g = checkpoint_progress(ck.blob)
+    at = snaps[-1]                                      # taken at step 240, before the save
+    assert (g["step"], g["t"], g["D"], g["exits"]) == (240, at["t"], at["D"], at["exits"]) == \
+        (at["step"], at["t"], at["D"], at["exits"])
+    assert g["seed"] == 11 and g["D"] > 0 and g["injected"] >= g["present"] >= g["moving"] > 0
+    assert g["state"] in ("flowing", "stalled") and g["wall_s"] > 0
+    with pytest.raises(CheckpointError):
+        checkpoint_progress(ck.blob[: len(ck.blob) // 2])
+
+
 def test_forced_blow_up_is_a_failed_trial_with_a_diagnosis():
     sc = Scene(**FLOW)
     t = Trial(sc, 1)

@@ -142,12 +142,21 @@ def run(file, store, workers, executor, scheduler, slurm, force_new, retry_faile
 
 @main.command()
 @click.argument("dir", type=click.Path(file_okay=False))
+@click.option("--progress", is_flag=True,
+              help="Also where each running or interrupted trial has got to, read from its "
+                   "checkpoint (a paper-tier checkpoint is ~100 MB: ~0.5 s each).")
 @user_errors
-def status(dir):
+def status(dir, progress):
     """Done / failed / running / pending trials per axis value of a store."""
-    from ..status import status_table
+    from ..status import checkpointed_trials, progress_lines, status_table
     spec, text, st = open_store(dir)
     click.echo(status_table(spec, st))
+    if progress:
+        for line in progress_lines(spec, st):
+            click.echo(line)
+    elif checkpointed_trials(st):
+        click.echo(f"{len(checkpointed_trials(st))} trial(s) with a checkpoint: "
+                   f"`clog status {dir} --progress` says where each has got to")
 
 
 @main.command()

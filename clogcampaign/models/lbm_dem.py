@@ -1,6 +1,8 @@
 """``lbm-dem``: the coupled LBM–DEM solver (``solver.run_trial``), docs/design.md §5."""
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..errors import CampaignError
 
 NAME = "lbm-dem"
@@ -47,6 +49,19 @@ def run(spec, params: dict, seed: int, checkpoint=None) -> dict:
     ckpt = FileCheckpoint(checkpoint) if checkpoint else None
     result = run_trial(scene, seed, checkpoint=ckpt)
     return result.as_record()
+
+
+def checkpoint_progress(path) -> dict:
+    """Where the trial whose checkpoint is the file ``path`` had got to
+    (:func:`solver.trial.run.checkpoint_progress`); CampaignError naming the file when it is not
+    a checkpoint this solver can read."""
+    from solver.errors import ParameterError
+    from solver.trial.checkpoint import CheckpointError
+    from solver.trial.run import checkpoint_progress as _progress
+    try:
+        return _progress(Path(path).read_bytes())
+    except (OSError, CheckpointError, ParameterError) as exc:
+        raise CampaignError("checkpoint", f"{path}: {exc}") from None
 
 
 #: What :func:`cost_seconds` projects, as ``clog plan`` says it.

@@ -470,6 +470,25 @@ def _thin(series: dict, n: int) -> dict:
     return {k: thin_list(v, n) for k, v in series.items()}
 
 
+def checkpoint_progress(blob: bytes) -> dict:
+    """Where the trial a checkpoint holds had got to (no I/O: the caller reads the bytes).
+
+    Keys: ``step`` (LBM steps done), ``t`` (s, simulated), ``D`` (D̄, (3.1)), ``exits``, ``injected``, ``present`` and ``moving`` (particles at the last sample), ``state``
+    (the clog criterion's: flowing, stalled, i.e. in its clog window, or clogged), ``wall_s`` (wall seconds the trial
+    has run, all its legs) and ``seed``. Raises :class:`solver.trial.checkpoint.CheckpointError`
+    for bytes that are not a checkpoint, and ParameterError for one of another solver version.
+    """
+    d = _ckpt.loads(blob)
+    if d.get("format") != SOLVER_VERSION:
+        raise ParameterError("checkpoint", f"written by solver {d.get('format')!r}, this is {SOLVER_VERSION!r}")
+    p, c = d["progress"], d["counters"]
+    return {"step": int(c["step_no"]), "t": float(p["t"]), "D": float(p["D"]),
+            "exits": int(len(p["exit_times"])),
+            "injected": int(c["n_injected"]), "present": int(p["n_present"]),
+            "moving": int(p["n_moving"]), "state": str(p["state"]),
+            "wall_s": float(d["wall_before"]), "seed": int(d["seed"])}
+
+
 def run_trial(scene: Scene, seed: int, *, progress=None, checkpoint=None, snapshot=None) -> TrialResult:
     """Run one trial of ``scene`` with the injection seeded by ``seed`` (module docstring).
 
