@@ -144,6 +144,27 @@ def _bench_command(name, module, help_text):
 for name, (module, help_text) in benchmarks.items():
     _bench_command(name, module, help_text)
 
+@bench.command("workers")
+@click.argument("dir", type=click.Path(file_okay=False))
+@click.option("--checkpoint", type=click.Path(dir_okay=False), default=None,
+              help="The trial state to time: a checkpoint of one of DIR's trials, named "
+                   "<trial id>.ckpt (default: DIR's first checkpoint).")
+@click.option("--warm", type=click.IntRange(min=0), default=100, show_default=True,
+              help="Steps run untimed in each process first.")
+@click.option("--steps", type=click.IntRange(min=1), default=1000, show_default=True,
+              help="Steps timed in each process.")
+@click.option("--cores", type=click.IntRange(min=1), default=None,
+              help="Cores to fill (default: this machine's).")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False), default=None)
+@user_errors
+def bench_workers(dir, checkpoint, warm, steps, cores, json_path):
+    """Campaign throughput, 1 worker × all cores' threads against one 1-thread worker per core,
+    on the same checkpointed state of one of DIR's trials (alternating rounds; the machine
+    should be otherwise idle)."""
+    from ..bench_workers import run_workers_bench
+    _bench_out(run_workers_bench(dir, checkpoint, warm, steps, cores), json_path)
+
+
 def _records_file(option: str, path: str, need: set, under: str | None = None):
     """The JSON of an earlier run's records (``option``'s file): a non-empty list of dicts with the
     keys ``need`` — or, with ``under``, a dict holding that list under that key — else a one-line
