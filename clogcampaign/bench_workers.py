@@ -48,7 +48,7 @@ def checkpoint_of(store, checkpoint: str | None) -> Path:
 def _child(store_dir: str, checkpoint: str, warm: int, steps: int) -> dict:
     """In a fresh process: time the checkpoint's trial (its id is the file's stem)."""
     from solver.trial.timing import time_trial_steps
-    from .cli.common import open_store
+    from .store import open_store
     from .models.lbm_dem import build_scene
     spec, _, _ = open_store(store_dir)
     t = _planned(spec, Path(checkpoint).stem)
@@ -81,7 +81,7 @@ def run_workers_bench(store_dir, checkpoint: str | None = None, warm: int = 100,
     comparison (``kind="throughput"``: steps/s summed over the concurrent processes, mean of the
     layout's rounds; ``ratio_vs_1x`` = the layout's throughput / that of one process with
     ``cores`` threads)."""
-    from .cli.common import open_store
+    from .store import open_store
     spec, _, st = open_store(store_dir)
     if spec.model != "lbm-dem":
         raise CampaignError("model", f"clog bench workers times the lbm-dem model, not {spec.model}")

@@ -350,3 +350,12 @@ class CorruptRecord(Exception):
     def __init__(self, path: Path):
         self.path = path
         super().__init__(f"corrupt or partial trial record {path}")
+
+
+def open_store(dir_):
+    """(spec, campaign text, Store) of the store at ``dir_``: its own copy of the campaign,
+    validated; a one-line CampaignError when ``dir_`` is not a store."""
+    from .spec import parse_campaign
+    store = Store(Path(dir_))
+    text = store.campaign_text()
+    return parse_campaign(text, source=str(store.campaign_file)), text, store

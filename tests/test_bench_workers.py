@@ -89,7 +89,13 @@ def test_bench_workers_times_a_real_process_and_refuses_a_store_without_a_checkp
     rows = json.loads(out.read_text())
     assert [(x["kind"], x["layout"]) for x in rows] == [("process", "1 × 1"), ("throughput", "1 × 1")]
     assert (rows[0]["threads"], rows[0]["step0"], rows[0]["steps"]) == (1, 120, 20)
-    # nothing to time: one line naming the option, exit 2
+    # a checkpoint of no trial of this campaign, then nothing to time: one line naming the
+    # option, exit 2, nothing started
+    alien = tmp_path / "0123abcd.ckpt"
+    alien.write_bytes(next(st.checkpoints_dir.glob("*.ckpt")).read_bytes())
+    bad = run_clog("bench", "workers", str(st.root), "--checkpoint", str(alien), cwd=tmp_path)
+    assert bad.returncode == 2 and "--checkpoint" in bad.stderr and "not a trial of" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1
     next(st.checkpoints_dir.glob("*.ckpt")).unlink()
     bad = run_clog("bench", "workers", str(st.root), cwd=tmp_path)
     assert bad.returncode == 2 and "--checkpoint" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1

@@ -51,12 +51,7 @@ def store_for(spec, store):
     return Store(Path(store) if store else default_store(spec.name))
 
 
-def open_store(dir_):
-    from ..spec import parse_campaign
-    from ..store import Store
-    st = Store(Path(dir_))
-    text = st.campaign_text()
-    return parse_campaign(text, source=str(st.campaign_file)), text, st
+from ..store import open_store  # noqa: E402,F401  (the CLI's commands open stores through it)
 
 
 def open_dataset(dir_):
