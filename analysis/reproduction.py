@@ -313,7 +313,10 @@ def render(claims, rows, datasets, sources, missing, figures, local_lines, claim
          "bootstrap 95 % CI. **not enough trials**: a rule's outcome is still open with the trials "
          "done; **not decided by this scene**: the scene's reduction could have produced the "
          "outcome; **no data**: no campaign of the claim has a dataset yet. A reduced-scene row "
-         "(scene column) is never the paper's numbers.", ""]
+         "(scene column) is never the paper's numbers. A row whose campaign ends in *(pooled)* "
+         "reads the trials of the claim's pooled campaigns as one sample: they hold the same "
+         "scene, tier, model and derived quantities at the point, and no seed twice "
+         "(`analysis.verdicts.pool_obstacle`; a pool that fails this says *not pooled* and why).", ""]
     if missing:
         L += ["Stores given without a dataset (not collected or not run): "
               + ", ".join(f"`{m}`" for m in missing) + ".", ""]

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import xarray as xr
+import yaml
 from statsmodels.stats.proportion import proportion_confint
 
 from .fit import fit_combination, grouped
@@ -178,33 +179,94 @@ def _p_text(at, c, n) -> str:
     return f"{_where(at)}: {c}/{n}, P {p}"
 
 
+def count_verdict(rule, c: int, d: int) -> str:
+    """pass / fail / undecided of a count rule (at_least, none_of, P_below, P_at_least) from c
+    clogged of d done trials."""
+    kind = rule.kind()
+    if kind == "at_least":
+        k, n = rule.at_least, rule.of
+        if d >= n:
+            return "pass" if c * n >= k * d else "fail"
+        return "pass" if c >= k else "fail" if c + (n - d) < k else "undecided"
+    if kind == "none_of":
+        return "fail" if c else "pass" if d >= rule.none_of else "undecided"
+    if kind == "P_below":
+        x, n = rule.P_below, rule.of
+        if d >= n:
+            return "pass" if c < x * d else "fail"
+        return "fail" if c >= x * n else "pass" if c + (n - d) < x * n else "undecided"
+    if kind == "P_at_least":
+        return ("pass" if wilson(c, d)[1] >= rule.P_at_least else "fail") if d >= rule.of else "undecided"
+    raise ValueError(f"not a count rule: {kind}")
+
+
 def eval_count_rule(rule, ds: xr.Dataset) -> Outcome:
     """at_least, none_of, P_below, P_at_least at the rule's point."""
     sub = select(ds, rule.at)
     if sub is None:
         return Outcome("no_point", f"{_where(rule.at)}: not in this campaign")
     c, d = counts(sub)
-    ours = _p_text(rule.at, c, d) + realised(sub)
-    kind = rule.kind()
-    if kind == "at_least":
-        k, n = rule.at_least, rule.of
-        if d >= n:
-            res = "pass" if c * n >= k * d else "fail"
-        else:
-            res = "pass" if c >= k else "fail" if c + (n - d) < k else "undecided"
-    elif kind == "none_of":
-        res = "fail" if c else "pass" if d >= rule.none_of else "undecided"
-    elif kind == "P_below":
-        x, n = rule.P_below, rule.of
-        if d >= n:
-            res = "pass" if c < x * d else "fail"
-        else:
-            res = "fail" if c >= x * n else "pass" if c + (n - d) < x * n else "undecided"
-    elif kind == "P_at_least":
-        res = ("pass" if wilson(c, d)[1] >= rule.P_at_least else "fail") if d >= rule.of else "undecided"
-    else:
-        raise ValueError(f"not a count rule: {kind}")
-    return Outcome(res, ours, d)
+    return Outcome(count_verdict(rule, c, d), _p_text(rule.at, c, d) + realised(sub), d)
+
+
+#: Campaign keys that name or size a campaign rather than set its scene (a pool may differ in them).
+_NOT_SCENE = ("name", "description", "seed", "seeds", "trials", "grid")
+
+
+def scene_identity(ds: xr.Dataset, sub: xr.Dataset) -> dict:
+    """What must agree for the trials of two campaigns at one point to be draws of one Bernoulli
+    variable: the model, tier and numerics, the scene departures and horizon, the campaign's
+    scene settings (its YAML less name, seeds, trial count and grid) and every derived quantity of
+    the point (St, δt, G, n_sub, the realised geometry, ...)."""
+    a = ds.attrs
+    ident = {k: str(a[k]) for k in sorted(a) if k.startswith("numerics_")
+             or k in ("model", "fidelity", "reduced_scene_differs", "stop_D", "synthetic")}
+    text = a.get("campaign_yaml")
+    if text:
+        spec = yaml.safe_load(str(text)) or {}
+        ident.update({f"campaign.{k}": repr(v) for k, v in sorted(spec.items()) if k not in _NOT_SCENE})
+    for name in sorted(v for v in sub.data_vars if str(v).startswith("derived_")):
+        vals = np.unique(np.asarray(sub[name]).ravel())
+        ident[str(name)] = ", ".join(f"{x:.10g}" if isinstance(x, (float, np.floating)) else str(x)
+                                     for x in vals)
+    return ident
+
+
+def pool_obstacle(parts: list[tuple[str, xr.Dataset, xr.Dataset]]) -> str | None:
+    """Why the (name, dataset, sub-dataset at the point) parts cannot be pooled, or None: their
+    scenes differ (:func:`scene_identity`), or a seed recurs (the same trial twice is no new draw)."""
+    (n0, ds0, sub0), rest = parts[0], parts[1:]
+    ref = scene_identity(ds0, sub0)
+    seeds = set(np.asarray(sub0["seed"]).ravel().tolist()) if "seed" in sub0 else set()
+    for name, ds, sub in rest:
+        other = scene_identity(ds, sub)
+        diff = [k for k in sorted(set(ref) | set(other)) if ref.get(k) != other.get(k)]
+        if diff:
+            return f"{name} differs from {n0} in " + ", ".join(diff)
+        mine = set(np.asarray(sub["seed"]).ravel().tolist()) if "seed" in sub else set()
+        if seeds & mine:
+            return f"{name} shares a seed with an earlier campaign of the pool"
+        seeds |= mine
+    return None
+
+
+def eval_pooled_count_rule(rule, named: list[tuple[str, xr.Dataset]]) -> Outcome:
+    """A count rule over the trials of several campaigns at the rule's point, read as one sample
+    when :func:`pool_obstacle` finds nothing that separates them."""
+    parts = []
+    for name, ds in named:
+        sub = select(ds, rule.at)
+        if sub is None:
+            return Outcome("no_point", f"{_where(rule.at)}: not in {name}")
+        parts.append((name, ds, sub))
+    why = pool_obstacle(parts)
+    if why is not None:
+        return Outcome("no_point", f"not pooled: {why}")
+    per = [(name, *counts(sub)) for name, _, sub in parts]
+    c, d = sum(p[1] for p in per), sum(p[2] for p in per)
+    ours = (_p_text(rule.at, c, d) + realised(parts[0][2]) + " ("
+            + " + ".join(f"{cc}/{dd} {name}" for name, cc, dd in per) + ")")
+    return Outcome(count_verdict(rule, c, d), ours, d)
 
 
 def eval_w_star(rule, ds: xr.Dataset) -> Outcome:
@@ -379,8 +441,22 @@ def tier_text(ds: xr.Dataset) -> str:
             f"{a.get('numerics_precision', '?')})")
 
 
+def _row(cl, rules, campaign: str, ds: xr.Dataset, bias: Bias, outs: list[Outcome]) -> Row:
+    # rules that read the same point give the same reading: list it, and count its trials, once
+    # (two rules at φ̄ 0.01 over one trial are n = 1, not 2)
+    reading = {}
+    for o in outs:
+        reading.setdefault(o.ours, o.n)
+    return Row(cl.id, cl.title, cl.paper.source, cl.paper.value, campaign,
+               "; ".join(reading), sum(reading.values()), tier_text(ds),
+               "; ".join(bias.differs) if bias.reduced else "paper scene", bias.reduced,
+               combine(outs), [f"{r.kind()}: {o.result}" + ("" if o.decisive else " (not decisive here)")
+                               for r, o in zip(rules, outs)])
+
+
 def evaluate(claims, datasets: dict[str, xr.Dataset], n_boot: int = 1000) -> list[Row]:
-    """One Row per (claim, campaign with a dataset); one ``no data`` row for a claim without any."""
+    """One Row per (claim, campaign with a dataset), and one per pooled group of the claim with two
+    or more datasets; one ``no data`` row for a claim without any."""
     rows: list[Row] = []
     def _reduced(ds):
         return scene_bias(str(ds.attrs.get("reduced_scene_differs", "none"))).reduced
@@ -415,15 +491,15 @@ def evaluate(claims, datasets: dict[str, xr.Dataset], n_boot: int = 1000) -> lis
                 else:
                     o = eval_count_rule(rule, ds)
                 outs.append(decisive(o, rule.direction, bias))
-            # rules that read the same point give the same reading: list it, and count its
-            # trials, once (two rules at φ̄ 0.01 over one trial are n = 1, not 2)
-            reading = {}
-            for o in outs:
-                reading.setdefault(o.ours, o.n)
-            rows.append(Row(cl.id, cl.title, cl.paper.source, cl.paper.value, name,
-                            "; ".join(reading), sum(reading.values()), tier_text(ds),
-                            "; ".join(bias.differs) if bias.reduced else "paper scene",
-                            bias.reduced, combine(outs),
-                            [f"{r.kind()}: {o.result}" + ("" if o.decisive else " (not decisive here)")
-                             for r, o in zip(claims.rules[cl.id], outs)]))
+            rows.append(_row(cl, claims.rules[cl.id], name, ds, bias, outs))
+        for group in cl.pooled:
+            named = [(c, datasets[c]) for c in group if c in datasets]
+            if len(named) < 2:
+                continue
+            ds = named[0][1]
+            bias = scene_bias(str(ds.attrs.get("reduced_scene_differs", "none")))
+            outs = [decisive(eval_pooled_count_rule(rule, named), rule.direction, bias)
+                    for rule in claims.rules[cl.id]]
+            rows.append(_row(cl, claims.rules[cl.id], " + ".join(c for c, _ in named) + " (pooled)",
+                             ds, bias, outs))
     return rows

@@ -18,6 +18,11 @@ which must hold. A rule is a mapping whose first key names its kind:
                                       censused (at least N of them), a share ≥ S has its arch size
                                       n (``arch_n``, particles in the wall-to-wall chain) in the list
 
+A claim may also name ``pooled: [[campaign, campaign, ...], ...]``: groups of its campaigns whose
+trials at a rule's point are read as one sample, besides each campaign's own reading. Only count
+rules pool (at_least, none_of, P_below, P_at_least); the verdicts pool a group only where its
+datasets hold the same scene, tier and model and share no seed (:mod:`analysis.verdicts`).
+
 This module only validates (the framework holds no physics and no statistics); the verdicts are
 computed by :mod:`analysis.verdicts`. Errors are one line naming the YAML path and line
 (:class:`~clogcampaign.errors.CampaignError`), as for a campaign file.
@@ -109,6 +114,8 @@ class ArchNIn(_Rule):
 RULES = {"at_least": AtLeast, "none_of": NoneOf, "P_below": PBelow, "P_at_least": PAtLeast,
          "phi5_above": Phi5Above, "w_star": WStar, "arch_n_in": ArchNIn}
 #: The statistic each rule kind reads.
+#: Rule kinds whose trials can be pooled across campaigns (a claim's ``pooled`` groups).
+POOLABLE = ("at_least", "none_of", "P_below", "P_at_least")
 RULE_STATISTIC = {"at_least": "P", "none_of": "P", "P_below": "P", "P_at_least": "P",
                   "phi5_above": "phi5", "w_star": "P", "arch_n_in": "arch_n"}
 
@@ -125,6 +132,7 @@ class Claim(_Strict):
     campaigns: list[str] = Field(min_length=1)
     statistic: Literal[STATISTICS]  # type: ignore[valid-type]
     rules: list[dict] = Field(min_length=1)
+    pooled: list[list[str]] = []
 
 
 class ClaimsFile(_Strict):
@@ -180,6 +188,28 @@ def _allowed(model, loc) -> list[str]:
     return [k for k in model.model_fields if k != "direction"]
 
 
+def _check_pooled(cl: Claim, typed: list[_Rule], here: tuple, lines, source) -> None:
+    """A pooled group names two or more of the claim's own campaigns, each in one group only, on a
+    claim whose rules all pool."""
+    seen: set[str] = set()
+    for gi, group in enumerate(cl.pooled):
+        gp = here + ("pooled", gi)
+        if len(set(group)) < 2:
+            raise _fail(gp, "a pooled group names two or more different campaigns", lines, source)
+        for k, name in enumerate(group):
+            if name not in cl.campaigns:
+                raise _fail(gp + (k,), f"{name!r} is not one of the claim's campaigns; allowed: "
+                            + ", ".join(cl.campaigns), lines, source)
+            if name in seen:
+                raise _fail(gp + (k,), f"{name!r} is in two pooled groups", lines, source)
+            seen.add(name)
+    if cl.pooled:
+        for ri, rule in enumerate(typed):
+            if rule.kind() not in POOLABLE:
+                raise _fail(here + ("pooled",), f"rule {ri} ({rule.kind()}) does not pool; "
+                            "allowed with pooled: " + ", ".join(POOLABLE), lines, source)
+
+
 def parse_claims(text: str, source: str | None = None) -> Claims:
     """Validate claims YAML text; raise :class:`CampaignError` (one line) on any problem."""
     data, lines = load_yaml(text, source)
@@ -230,6 +260,7 @@ def parse_claims(text: str, source: str | None = None) -> Claims:
                 raise _fail(rp + ("at",), "must give phi (the point whose P is judged)", lines, source)
             typed.append(rule)
         rules[cl.id] = typed
+        _check_pooled(cl, typed, here, lines, source)
     for ci, cl in enumerate(spec.claims):
         for ri, rule in enumerate(rules[cl.id]):
             if isinstance(rule, Phi5Above):

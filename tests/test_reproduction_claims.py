@@ -103,3 +103,29 @@ def test_cli_refuses_a_malformed_claims_file_in_one_line_and_writes_nothing(tmp_
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "claims[0].rules[0].at_least" in lines[0] and "integer" in lines[0]
     assert not doc.exists() and not (tmp_path / "page").exists()
+
+
+POOLED = GOOD.replace("    campaigns: [a]\n", "    campaigns: [a, a2]\n    pooled: [[a, a2]]\n", 1)
+
+
+@pytest.mark.parametrize("edit, where, allowed", [
+    (("pooled: [[a, a2]]", "pooled: [[a, z]]"), "claims[0].pooled[0][1]", "allowed: a, a2"),
+    (("pooled: [[a, a2]]", "pooled: [[a, a]]"), "claims[0].pooled[0]", "two or more different"),
+    (("pooled: [[a, a2]]", "pooled: [[a, a2], [a2, a]]"), "claims[0].pooled[1][0]", "two pooled groups"),
+])
+def test_malformed_pooled_group_names_the_field(edit, where, allowed):
+    assert parse_claims(POOLED, source="c.yaml").claims[0].pooled == [["a", "a2"]]
+    text = POOLED.replace(*edit)
+    assert text != POOLED
+    with pytest.raises(CampaignError) as e:
+        parse_claims(text, source="c.yaml")
+    msg = e.value.one_line()
+    assert where in msg and allowed in msg and "\n" not in msg
+
+
+def test_a_trend_rule_does_not_pool():
+    text = GOOD.replace("    campaigns: [b]\n", "    campaigns: [b, b2]\n    pooled: [[b, b2]]\n")
+    with pytest.raises(CampaignError) as e:
+        parse_claims(text, source="c.yaml")
+    msg = e.value.one_line()
+    assert "claims[1].pooled" in msg and "phi5_above" in msg and "at_least, none_of" in msg

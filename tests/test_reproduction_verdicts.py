@@ -297,3 +297,39 @@ def test_arch_size_rule_without_a_census_is_not_enough_trials_and_the_page_says_
     lines = reproduction.arch_section({"a": arch_ds([2, 3, 3, -1])})
     table = [l for l in lines if l.startswith("| a")]
     assert table == ["| a (paper) | 1.8 | 3 | n 2: 1, n 3: 2, not censused: 1 |"]
+
+
+def _pool_claims():
+    text = HEAD + CLAIM.format(id="ref", campaigns="a, b", stat="P",
+                               rules=f"      - {AT_LEAST}\n") + "    pooled: [[a, b]]\n"
+    return parse_claims(text, source="test.yaml")
+
+
+def _seeded(ds, offset):
+    ds["seed"].values[...] = np.arange(ds["seed"].size).reshape(ds["seed"].shape) + offset
+    return ds
+
+
+def test_pooled_campaigns_of_one_scene_decide_together():
+    # 0/4 and 0/1 alone leave "≥ 6 of 10" open; pooled, 0/5 cannot reach 6 clogs of 10
+    a = _seeded(counts_ds("a", {(0, 0): (0, 4)}, 4), 0)
+    b = _seeded(counts_ds("b", {(0, 0): (0, 1)}, 10), 100)
+    rows = V.evaluate(_pool_claims(), {"a": a, "b": b})
+    assert [(r.campaign, r.verdict, r.n) for r in rows] == [
+        ("a", V.NOT_ENOUGH, 4), ("b", V.NOT_ENOUGH, 1), ("a + b (pooled)", V.NOT_REPRODUCED, 5)]
+    assert "0/5" in rows[2].ours and "0/4 a + 0/1 b" in rows[2].ours
+
+
+@pytest.mark.parametrize("spoil, why", [
+    (lambda b: b.attrs.update(fidelity="screening"), "differs from a in fidelity"),
+    (lambda b: b["derived_tau"].values.__setitem__(..., 0.5), "differs from a in derived_tau"),
+    (lambda b: b.attrs.update(campaign_yaml="name: b\nscene: {mapping: tclb}\n"), "campaign.scene"),
+    (lambda b: _seeded(b, 3), "shares a seed"),
+])
+def test_a_pool_whose_campaigns_differ_or_share_a_seed_is_not_pooled(spoil, why):
+    a = _seeded(counts_ds("a", {(0, 0): (0, 4)}, 4), 0)
+    b = _seeded(counts_ds("b", {(0, 0): (0, 1)}, 10), 100)
+    a.attrs["campaign_yaml"] = b.attrs["campaign_yaml"] = "name: x\nseed: 1\nscene: {fidelity: paper}\n"
+    spoil(b)
+    row = V.evaluate(_pool_claims(), {"a": a, "b": b})[2]
+    assert row.verdict == V.NOT_ENOUGH and "not pooled" in row.ours and why in row.ours, row.ours

@@ -7,7 +7,8 @@
 # (campaigns/reference-case/paper-tclb-mapping.yaml), claim 1 read a second way.
 # Mechanical unless stated; mu 1. An arch-size rule (arch_n_in) asks that at least `share` of the
 # censused clogs have their arch size in the list: the paper shows typical arches (figure 14), not
-# every one, so a majority is the test.
+# every one, so a majority is the test. A claim's `pooled` groups read the trials of campaigns of
+# one scene as one sample, besides each campaign's own reading (count rules only).
 title: "Reproduction of the conclusions of Di Vaira et al. (2023)"
 claims:
   - id: reference
@@ -17,6 +18,9 @@ claims:
     statistic: P
     rules:
       - {at_least: 6, of: 10, at: {w_d: 1.8, phi: 0.07}}
+    # the same scene, tier and model in both campaigns, own seeds: their trials at φ̄ 0.07 are
+    # draws of one P (analysis.verdicts refuses the pool if their scenes or seeds say otherwise)
+    pooled: [[reproduction-reference, reference-case-paper]]
   - id: reference-tclb
     title: "Reference case with the paper's code's PSM sharing rule (scene.mapping tclb)"
     paper: {source: "figures 9(c), 12, 22; the rule of the paper's LBM code, docs/design.md §8 item 12", value: "five trials at φ̄ 0.07 arrest; φ̄5 below 0.07"}
