@@ -46,6 +46,14 @@ def test_shipped_claims_file_validates_and_names_every_reproduction_campaign():
             "arch-size-narrow", "arch-size-wide"} == {c.id for c in claims.claims}
 
 
+def _refused(text, where, *allowed):
+    """The claims text is refused in one line that names ``where`` and every ``allowed`` text."""
+    with pytest.raises(CampaignError) as e:
+        parse_claims(text, source="c.yaml")
+    msg = e.value.one_line()
+    assert where in msg and all(a in msg for a in allowed) and "\n" not in msg
+
+
 @pytest.mark.parametrize("edit, where, allowed", [
     (("at_least: 6, of: 10", "most_of: 6, of: 10"), "claims[0].rules[0]", "at_least, none_of"),
     (("statistic: P", "statistic: Q"), "claims[0].statistic", "'P', 'phi5', 'phi95' or 'arch_n'"),
@@ -59,10 +67,7 @@ def test_shipped_claims_file_validates_and_names_every_reproduction_campaign():
 def test_malformed_claims_name_the_field(edit, where, allowed):
     text = GOOD.replace(*edit)
     assert text != GOOD
-    with pytest.raises(CampaignError) as e:
-        parse_claims(text, source="c.yaml")
-    msg = e.value.one_line()
-    assert where in msg and allowed in msg and "\n" not in msg
+    _refused(text, where, allowed)
 
 
 ARCH = """\
@@ -87,10 +92,7 @@ def test_malformed_arch_size_rule_names_the_field(edit, where, allowed):
     assert parse_claims(ARCH, source="c.yaml").rules["arch"][0].arch_n_in == [2, 3]
     text = ARCH.replace(*edit)
     assert text != ARCH
-    with pytest.raises(CampaignError) as e:
-        parse_claims(text, source="c.yaml")
-    msg = e.value.one_line()
-    assert where in msg and allowed in msg and "\n" not in msg
+    _refused(text, where, allowed)
 
 
 def test_cli_refuses_a_malformed_claims_file_in_one_line_and_writes_nothing(tmp_path):
@@ -117,15 +119,9 @@ def test_malformed_pooled_group_names_the_field(edit, where, allowed):
     assert parse_claims(POOLED, source="c.yaml").claims[0].pooled == [["a", "a2"]]
     text = POOLED.replace(*edit)
     assert text != POOLED
-    with pytest.raises(CampaignError) as e:
-        parse_claims(text, source="c.yaml")
-    msg = e.value.one_line()
-    assert where in msg and allowed in msg and "\n" not in msg
+    _refused(text, where, allowed)
 
 
 def test_a_trend_rule_does_not_pool():
     text = GOOD.replace("    campaigns: [b]\n", "    campaigns: [b, b2]\n    pooled: [[b, b2]]\n")
-    with pytest.raises(CampaignError) as e:
-        parse_claims(text, source="c.yaml")
-    msg = e.value.one_line()
-    assert "claims[1].pooled" in msg and "phi5_above" in msg and "at_least, none_of" in msg
+    _refused(text, "claims[1].pooled", "phi5_above", "at_least, none_of")
