@@ -86,10 +86,27 @@ def checkpointed_trials(store: Store) -> list:
     return sorted(d.glob("*.ckpt")) if d.exists() else []
 
 
+def _duration(seconds: float) -> str:
+    if seconds >= 3600:
+        return f"{seconds / 3600:.2g} h"
+    return f"{seconds / 60:.2g} min" if seconds >= 120 else f"{seconds:.0f} s"
+
+
+def remaining_text(g: dict, stop_D: float) -> str:
+    """", about 2.1 h more to D̄ 200 at its rate so far (sooner if it clogs)" for a checkpoint's
+    progress ``g``: the steps left at the trial's own steps per D̄ so far, times its wall seconds
+    per step so far; "" when it has no steps or D̄ yet, or has reached stop D̄."""
+    if g["step"] <= 0 or g["D"] <= 0 or g["D"] >= stop_D:
+        return ""
+    left = (stop_D - g["D"]) * g["step"] / g["D"] * g["wall_s"] / g["step"]
+    return f", about {_duration(left)} more to D̄ {stop_D:g} at its rate so far (sooner if it clogs)"
+
+
 def progress_lines(spec: CampaignSpec, store: Store, now: float | None = None) -> list[str]:
     """One line per trial with a checkpoint: running or interrupted, its point and index, and
     where it had got to at its last checkpoint (D̄ of stop D̄, exits, particles, steps, wall time
-    and the wall seconds per step so far), read through the model. Nothing is changed."""
+    and the wall seconds per step so far, and the wall time left to stop D̄ at those rates), read
+    through the model. Nothing is changed."""
     from .models import get_model
     files = checkpointed_trials(store)
     if not files:
@@ -116,6 +133,7 @@ def progress_lines(spec: CampaignSpec, store: Store, now: float | None = None) -
             lines.append(f"  {who}: {state}; unreadable checkpoint ({exc.message})")
             continue
         per_step = f", {g['wall_s'] / g['step']:.3g} s/step" if g["step"] else ""
+        per_step += remaining_text(g, spec.scene.stop_D)
         lines.append(f"  {who}: {state}; D̄ {g['D']:.1f} of {spec.scene.stop_D:g}, {g['exits']} exits, "
                      f"{g['injected']} injected, {g['present']} present ({g['moving']} moving), "
                      f"criterion {g['state']}; step {g['step']}, t {g['t'] * 1e3:.3g} ms, "
