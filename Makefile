@@ -49,7 +49,8 @@ run: install
 
 # docs/reference-case.md from the committed trial records (each store collected first), the
 # stand-alone arch-hold records (clog verify --only dem) and campaigns/reference-case/study.yaml.
-REFCASE_STORES := $(wildcard records/reference-case-*)
+# records/reproduction-reference: its φ̄ 0.07 point is the paper-tier reference case (study.yaml)
+REFCASE_STORES := $(wildcard records/reference-case-*) records/reproduction-reference
 reference-case-page: install
 	@for s in $(REFCASE_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
 	  $(BIN)/clog collect $$s || exit 1; done

@@ -45,6 +45,14 @@ class Section(_Strict):
     title: str
     store: str
     note: str = ""
+    #: grid values the section shows (e.g. {phi: 0.07} of a campaign that sweeps φ̄); all if empty
+    select: dict[str, float] = {}
+
+
+def section_ds(sec: Section, ds_of) -> xr.Dataset | None:
+    """The section's dataset, cut to its ``select`` values."""
+    ds = ds_of(sec.store)
+    return ds if ds is None or not sec.select else _subset(ds, sec.select)
 
 
 class Side(_Strict):
@@ -277,7 +285,7 @@ def glance_rows(study: Study, ds_of) -> list[str]:
          "| section | point | lattice geometry | φ̄ | clogged / done | P | Wilson 95 % | D̄ at clog |",
          "|---|---|---|---|---|---|---|---|"]
     for sec in study.sections:
-        ds = ds_of(sec.store)
+        ds = section_ds(sec, ds_of)
         if ds is None:
             L.append(f"| {sec.title} | – | – | – | no data yet | | | |")
             continue
@@ -374,7 +382,7 @@ def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources
         L += [f"## {sec.title}", "", f"Store `{sec.store}`."]
         if sec.note:
             L += ["", sec.note.strip()]
-        ds = ds_of(sec.store)
+        ds = section_ds(sec, ds_of)
         if ds is None:
             L += ["", "No data yet (no collected dataset in the store).", ""]
             continue

@@ -316,3 +316,15 @@ def test_a_failed_trial_reads_with_how_far_it_ran_and_its_diagnosis(tmp_path):
     assert rows[1].startswith("Failed trials")
     assert rows[-1] == (f"- w_d 1.7, φ̄ 0.07, trial 4: stopped at D̄ 170.9 after {np.nanmax(ex):.0f} exits, "
                         "not clogged by then: fluid local fluid density 1.8 at node (2, 40, 138)")
+
+
+def test_a_section_can_show_one_point_of_a_sweep(tmp_path):
+    _store(tmp_path, "base", 0.10)
+    study = STUDY.replace("    store: base\ncomparisons:", "    store: base\n  - title: Only phi 0.07\n"
+                          "    store: base\n    select: {phi: 0.07, w_d: 1.8}\ncomparisons:")
+    (tmp_path / "study.yaml").write_text(study)
+    doc = tmp_path / "page.md"
+    assert rc.main([str(tmp_path / "study.yaml"), "--root", str(tmp_path), "--doc", str(doc)]) == 0
+    sec = doc.read_text().split("## Only phi 0.07")[1].split("\n## ")[0]
+    rows = [ln for ln in sec.splitlines() if ln.startswith("| w_d")]
+    assert len(rows) == 1 and rows[0].startswith("| w_d 1.8 | not recorded | 0.07 | "), rows

@@ -14,6 +14,16 @@ intro: >
 sections:
   - title: Paper tier (d/δx 10, realised w/d 1.8 exactly), φ̄ 0.07 and 0.14
     store: records/reference-case-paper
+  - title: "Paper tier, the reproduction campaign's φ̄ 0.07 point (the same scene, its own seeds)"
+    store: records/reproduction-reference
+    select: {phi: 0.07}
+    note: >
+      campaigns/reproduction/reference.yaml (claim 1 of docs/reproduction.md: ≥ 6 of 10 clog at
+      φ̄ 0.07) is the scene of the section above exactly: paper tier, full paper scene, w/d 1.8,
+      G 8 MPa/m, this solver's sharing rule; its seed is 2023, so its trials are new draws of the
+      same P. The reproduction page reads the two campaigns' φ̄ 0.07 trials pooled, after checking
+      that their scene, tier, derived quantities and seeds allow it (analysis.verdicts.pool_obstacle).
+      Only the φ̄ 0.07 point of its φ̄ sweep is shown here.
   - title: "Paper tier with the paper's own code's PSM sharing rule (mapping tclb), φ̄ 0.07"
     store: records/reference-case-paper-tclb-mapping
     note: >
