@@ -78,7 +78,7 @@ psm-interior-figure: install
 	$(BIN)/clog verify --case psm_interior_cases --plots docs/verification
 
 reproduction-page: install
-	@for s in $(REPRO_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
+	@for s in $(sort $(REPRO_STORES) $(REFCASE_STORES)); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
 	  $(BIN)/clog collect $$s || exit 1; done
 	$(BIN)/python -m analysis.reproduction $(REPRO_STORES) --claims campaigns/reproduction/claims.yaml \
 	  --local campaigns/reproduction/local --doc docs/reproduction.md

@@ -324,10 +324,10 @@ def comparison_results(study: Study, ds_of) -> list[tuple]:
     return out
 
 
-def moves_p_rows(study: Study, ds_of) -> list[str]:
-    """What the comparisons say so far, computed: those whose Newcombe 95 % interval of the
-    difference in P excludes 0, those whose interval still contains 0 (with how far it
-    reaches), and those without trials on both sides."""
+def moves_p_items(study: Study, ds_of) -> list[str]:
+    """What the comparisons say so far, computed, as a markdown list: those whose Newcombe 95 %
+    interval of the difference in P excludes 0, those whose interval still contains 0 (with how
+    far it reaches), and those without trials on both sides; [] without comparisons."""
     moved, open_, waiting = [], [], []
     for cmp, phi, a, b, k in comparison_results(study, ds_of):
         if k is None:
@@ -340,18 +340,25 @@ def moves_p_rows(study: Study, ds_of) -> list[str]:
         (moved if lo > 0 or hi < 0 else open_).append(line)
     if not (moved or open_ or waiting):
         return []
-    L = ["## What moves P so far", "",
-         "Computed from the comparisons below (Newcombe 95 % interval of P_variant − P_baseline); "
-         "an interval that contains 0 does not exclude that the variant moves P by anything "
-         "inside it.", ""]
+    L = []
     for head, items in (("Moves P (the interval excludes 0)", moved or ["none yet"]),
                         ("Not excluded either way", open_),
                         ("Not enough trials on both sides", waiting)):
         if items:
             L.append(f"- **{head}:**")
             L += [f"  - {x}" for x in items]
-    L.append("")
-    return L
+    return L + [""]
+
+
+def moves_p_rows(study: Study, ds_of) -> list[str]:
+    """The page's section of :func:`moves_p_items`."""
+    items = moves_p_items(study, ds_of)
+    if not items:
+        return []
+    return ["## What moves P so far", "",
+            "Computed from the comparisons below (Newcombe 95 % interval of P_variant − P_baseline); "
+            "an interval that contains 0 does not exclude that the variant moves P by anything "
+            "inside it.", ""] + items
 
 
 def render(study: Study, root: Path, doc: Path, arch: list[dict] | None, sources: list[str],

@@ -22,6 +22,8 @@ A claim may also name ``pooled: [[campaign, campaign, ...], ...]``: groups of it
 trials at a rule's point are read as one sample, besides each campaign's own reading. Only count
 rules pool (at_least, none_of, P_below, P_at_least); the verdicts pool a group only where its
 datasets hold the same scene, tier and model and share no seed (:mod:`analysis.verdicts`).
+``ablations: path/to/study.yaml`` names a study file (:mod:`analysis.reference_case`) whose
+comparisons ablate the claim's case, for the page's account of why a claim is or is not reproduced.
 
 This module only validates (the framework holds no physics and no statistics); the verdicts are
 computed by :mod:`analysis.verdicts`. Errors are one line naming the YAML path and line
@@ -133,6 +135,9 @@ class Claim(_Strict):
     statistic: Literal[STATISTICS]  # type: ignore[valid-type]
     rules: list[dict] = Field(min_length=1)
     pooled: list[list[str]] = []
+    #: a study file (analysis.reference_case) whose comparisons ablate this claim's case: the
+    #: reproduction page lists what they find moves P, recomputed from the same records
+    ablations: str = ""
 
 
 class ClaimsFile(_Strict):

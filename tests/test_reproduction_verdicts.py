@@ -333,3 +333,27 @@ def test_a_pool_whose_campaigns_differ_or_share_a_seed_is_not_pooled(spoil, why)
     spoil(b)
     row = V.evaluate(_pool_claims(), {"a": a, "b": b})[2]
     assert row.verdict == V.NOT_ENOUGH and "not pooled" in row.ours and why in row.ours, row.ours
+
+
+def test_page_lists_the_ablations_of_a_claim_from_its_study(tmp_path, monkeypatch):
+    """A claim's ``ablations`` study: the page gives each comparison's P on both sides with its
+    interval, recomputed from the study's stores, under the claim's verdict."""
+    from tests.test_reference_case_page import STUDY, _store
+    monkeypatch.chdir(tmp_path)
+    _store(tmp_path, "base", 0.10)
+    (tmp_path / "study.yaml").write_text(STUDY)
+    cfile = tmp_path / "claims.yaml"
+    cfile.write_text(HEAD + CLAIM.format(id="reference", campaigns="base", stat="P",
+                                         rules=f"      - {AT_LEAST}\n") + "    ablations: study.yaml\n")
+    doc = tmp_path / "page.md"
+    assert reproduction.main([str(tmp_path / "base"), "--claims", str(cfile), "--doc", str(doc),
+                              "--local", str(tmp_path / "none")]) == 0
+    sec = doc.read_text().split("## Ablations of claim reference")[1].split("\n## ")[0]
+    assert "Verdicts: base: " in sec and "`study.yaml`" in sec
+    assert "- **Not enough trials on both sides:**\n  - missing store" in sec
+    assert "w/d 1.7 vs 1.8, φ̄ 0.07: " in sec and "/6 → " in sec and "difference " in sec
+    (tmp_path / "study.yaml").write_text("title: x\nsections:\n  - {title: a, stor: b}\n")
+    doc.unlink()
+    assert reproduction.main([str(tmp_path / "base"), "--claims", str(cfile), "--doc", str(doc),
+                              "--local", str(tmp_path / "none")]) == 2
+    assert not doc.exists()

@@ -21,6 +21,8 @@ claims:
     # the same scene, tier and model in both campaigns, own seeds: their trials at φ̄ 0.07 are
     # draws of one P (analysis.verdicts refuses the pool if their scenes or seeds say otherwise)
     pooled: [[reproduction-reference, reference-case-paper]]
+    # the reference-case study's ablations on the same case (docs/reference-case.md)
+    ablations: campaigns/reference-case/study.yaml
   - id: reference-tclb
     title: "Reference case with the paper's code's PSM sharing rule (scene.mapping tclb)"
     paper: {source: "figures 9(c), 12, 22; the rule of the paper's LBM code, docs/design.md §8 item 12", value: "five trials at φ̄ 0.07 arrest; φ̄5 below 0.07"}
