@@ -13,7 +13,7 @@ import numpy as np
 import xarray as xr
 
 if TYPE_CHECKING:
-    from .reference_case import Study
+    from .study import Study
 
 
 def _subset(ds: xr.Dataset, select: dict) -> xr.Dataset:

@@ -305,7 +305,8 @@ def ablation_sections(claims, rows, root: Path = Path(".")) -> list[str]:
     """For each claim with an ``ablations`` study: what its comparisons find moves P, computed
     from the same records as docs/reference-case.md (:func:`analysis.reference_case.moves_p_rows`),
     under the claim's verdicts. ValueError (one line) for a study file that does not validate."""
-    from .reference_case import load_study, moves_p_items, open_store
+    from .reference_case import moves_p_items
+    from .study import load_study, open_store
     L, cache = [], {}
 
     def ds_of(store):

@@ -285,7 +285,7 @@ def main(argv=None) -> int:
     ``make reference-case-snapshots`` to run."""
     import argparse
     import sys
-    from .reference_case import load_study
+    from .study import load_study
     ap = argparse.ArgumentParser(prog="python -m analysis.snapshots", description=main.__doc__.splitlines()[0])
     ap.add_argument("study")
     ap.add_argument("--all", action="store_true", help="also the entries whose file exists")
