@@ -341,6 +341,8 @@ def page(records, budgets, png_name: str, meta: dict, variants=None, calibrated=
                     if cheapest else ""))
     L += ["", "## Observations (generated)", ""]
     L += observations(records)
+    from analysis.poiseuille_note import agreement_lines
+    L += agreement_lines(records)
     refused = sorted({(config_label(config_key(r)), r["case"], r["refused"]) for r in records
                       if r.get("refused")})
     if refused:

@@ -7,6 +7,7 @@ same grid). Every sentence is generated from the numbers."""
 from __future__ import annotations
 
 from analysis.accuracy_plots import by_config, config_key, config_label
+from analysis.poiseuille_note import bar_reason
 
 #: the cost bar of a ``fast`` tier, as a fraction of the paper tier's projected trial time
 FAST_COST_MAX = 1.0 / 3.0
@@ -40,6 +41,14 @@ def assess(calibrated: list[dict], grid: list[dict], paper: dict) -> list[dict]:
                     "errors": errors, "cost_ratio": ratio, "worse": worse, "cheap": cheap,
                     "qualifies": cheap and not worse})
     return out
+
+
+def _exact(grid, cfg, case, budget) -> str:
+    """The Poiseuille case's exact reading (:func:`analysis.poiseuille_note.bar_reason`)."""
+    if case != "poiseuille":
+        return ""
+    rec = next((g for g in grid if g["case"] == case and config_key(g) == cfg), None)
+    return bar_reason(rec, budget) if rec else ""
 
 
 def _f(x, nd=3):
@@ -91,6 +100,8 @@ def section(calibrated: list[dict], grid: list[dict], paper: dict, command: str)
             n, c = r["errors"][case]
             why.append(f"{case} {_f(c)} against {paper['errors'][case]:.3g}"
                        + (f" (verification tolerance {tol[case]:g})" if case in tol else "")
-                       + (" (no particle: ΔR cannot move it)" if n == c else ""))
+                       + (" (no particle: ΔR cannot move it" + _exact(grid, r["config"], case,
+                                                                       paper["errors"][case]) + ")"
+                          if n == c else ""))
         L.append(f"- {config_label(r['config'])}: " + "; ".join(why) + ".")
     return L

@@ -16,8 +16,8 @@ def test_cases_registered():
             "zick_homsy_calibrated_cases"} <= names
 
 
-@pytest.mark.parametrize("collision,tau", [("bgk", 1.0), ("trt", 0.6), ("trt", 1.0), ("trt", 1.5),
-                                           ("trt", 2.5)])
+@pytest.mark.parametrize("collision,tau", [("bgk", 1.0), ("bgk", 0.8), ("trt", 0.6), ("trt", 1.0),
+                                           ("trt", 1.5), ("trt", 2.5)])
 def test_poiseuille_mean_velocity(collision, tau):
     # tolerance: 1 % on the mean velocity vs G w²/(12ρν), w = 18 δx
     r = V.poiseuille(18, tau, collision)
@@ -25,6 +25,19 @@ def test_poiseuille_mean_velocity(collision, tau):
     assert abs(r.value / r.reference - 1) <= 0.01, r
     if collision == "trt":  # Λ = 3/16 makes the parabola exact at the nodes
         assert r.details["profile_L2"] < 1e-8
+    # and the error is the method's exact discrete one, (8Λ − 1)/w² (Λ ¼ at BGK τ 1, 0.09 at
+    # BGK τ 0.8, 3/16 for TRT): within 1e-9, what the steady-state criterion (1e-10 of the mean
+    # per 1000 steps) leaves of the approach to steady state
+    assert r.details["signed_error"] == pytest.approx(r.details["exact_error"], abs=1e-9)
+
+
+@pytest.mark.parametrize("width,collision,tau", [(9, "bgk", 1.0), (11, "trt", 0.8)])
+def test_poiseuille_error_is_the_exact_discrete_one_at_tier_widths(width, collision, tau):
+    # the screening widths (w = round(1.8·5), round(1.8·6)): the error of the accuracy grid's
+    # Poiseuille case is (8Λ − 1)/w² exactly (1/81 and 1/242), within 1e-9 as above
+    r = V.poiseuille(width, tau, collision)
+    assert r.details["exact_error"] == pytest.approx({9: 1 / 81, 11: 1 / 242}[width], rel=1e-12)
+    assert r.details["signed_error"] == pytest.approx(r.details["exact_error"], abs=1e-9)
 
 
 def test_force_balance():

@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit, prange
 
 from solver.errors import ParameterError
-from solver.lbm.lattice import C, W, OPP, Q, trt_tau_minus, CS2
+from solver.lbm.lattice import C, W, OPP, Q, trt_tau_minus, CS2, TRT_MAGIC
 from solver.lbm.lattice import viscosity_from_tau
 from solver.lbm import kernels, kernels_sc3
 from solver.lbm.psm import b_from_eps, weighting_code
@@ -216,7 +216,7 @@ class Fluid:
     keeps halfway bounce-back for that step (the coupled trials' rule, docs/design.md §4.8).
     """
 
-    def __init__(self, shape, tau, *, collision="trt", magic=3.0 / 16.0, body_force=0.0, solid=None,
+    def __init__(self, shape, tau, *, collision="trt", magic=TRT_MAGIC, body_force=0.0, solid=None,
                  dtype=np.float64, rho0=1.0, u0=None, psm=False, superposition=False, u_target=None,
                  solid_operator="nebb", weighting="B2", wall_fractions=None, wall_scheme="parabolic",
                  wall_covered_halfway=False):

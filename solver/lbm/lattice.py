@@ -44,10 +44,25 @@ def tau_from_viscosity(nu: float) -> float:
     return 3.0 * nu + 0.5
 
 
-def trt_tau_minus(tau_plus: float, magic: float = 3.0 / 16.0) -> float:
+#: the TRT magic parameter Λ of every TRT operator here unless a caller states another
+TRT_MAGIC = 3.0 / 16.0
+
+
+def trt_tau_minus(tau_plus: float, magic: float = TRT_MAGIC) -> float:
     """TRT odd relaxation time from the magic parameter Λ = (τ⁺ − ½)(τ⁻ − ½).
 
     Ginzburg, Verhaeghe & d'Humières (2008), Commun. Comput. Phys. 3, 427; Λ = 3/16 puts the
     halfway bounce-back wall exactly half-way for Poiseuille flow. Dimensionless (time steps).
     """
     return 0.5 + magic / (tau_plus - 0.5)
+
+
+def magic_parameter(collision: str, tau: float, magic: float = TRT_MAGIC) -> float:
+    """Λ = (τ⁺ − ½)(τ⁻ − ½) of the operator: ``magic`` for TRT, (τ − ½)² for BGK (one rate, so
+    τ⁻ = τ⁺). Dimensionless. It sets the steady bounce-back wall's slip, e.g.
+    :func:`solver.verification.lbm.poiseuille_flux_error`."""
+    if collision == "bgk":
+        return (tau - 0.5) ** 2
+    if collision == "trt":
+        return float(magic)
+    raise ValueError(f"collision: {collision!r}; allowed: bgk, trt")

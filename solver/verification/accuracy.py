@@ -380,7 +380,8 @@ def run_accuracy(cases=None, quick: bool = False, errors: bool = True, cost: boo
 #: configurations run with the calibrated radius (``clog bench accuracy --calibrated``): those at
 #: ≤ 1/3 of the paper tier's projected trial (docs/speed-vs-error.md: 0.20, 0.34 and 0.71 h against
 #: 2.35 h) whose nominal no-rebound error is within twice the paper tier's — the screening and
-#: standard numerics and TRT τ 0.8 at d/δx 6 (TRT τ ≥ 1.5 rebounds: 0.032–0.061 d)
+#: standard numerics and TRT τ 0.8 at d/δx 6 (TRT τ ≥ 1.5 rebounds: 0.032–0.061 d; calibrated it
+#: rebounds more, 0.076 d at d/δx 8, measured 2026-12-25)
 CALIBRATED_CANDIDATES = ((6, "bgk", 1.0, "f64"), (8, "bgk", 1.0, "f64"), (6, "trt", 0.8, "f64"))
 #: the cases in which a particle's mapped radius enters (Poiseuille has none: its error is the
 #: nominal configuration's whatever ΔR)

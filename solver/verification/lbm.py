@@ -23,7 +23,7 @@ from solver.verification.steady import run_to_steady
 from solver.lbm.fluid import Fluid, check_mach, check_tau
 from solver.lbm.geometry import flat_channel
 from solver.dem.sphere import sphere_volume
-from solver.lbm.lattice import viscosity_from_tau
+from solver.lbm.lattice import magic_parameter, viscosity_from_tau
 from solver.lbm.psm import sphere_fields
 
 def _channel(width, tau, collision, G, ny=3, nz=4, dtype=np.float64):
@@ -34,13 +34,31 @@ def _channel(width, tau, collision, G, ny=3, nz=4, dtype=np.float64):
     return Fluid(s.shape, tau, collision=collision, body_force=G, solid=s, dtype=dtype)
 
 
+def poiseuille_flux_error(width: int, magic: float) -> float:
+    """The exact steady error of the lattice's mean velocity in body-force-driven plane Poiseuille
+    flow between halfway-bounce-back walls ``width`` nodes apart: ⟨u⟩_nodes/(G w²/(12ρν)) − 1 =
+    (8Λ − 1)/w², with Λ = :func:`solver.lbm.lattice.magic_parameter` (dimensionless).
+
+    Two parts, both exact for BGK/TRT with Guo forcing (Ginzburg, Verhaeghe & d'Humières 2008,
+    Commun. Comput. Phys. 3, 427: the steady solution is the parabola with a wall slip):
+    - the node values are G/(2ρν)·[x(w − x) + (16Λ − 3)/12] at x = ½, 3/2, …: the slip vanishes
+      at Λ = 3/16 (the wall exactly half-way);
+    - the mean over the w nodes of the exact parabola exceeds its continuous mean w²/6 by 1/12
+      (the midpoint rule with f'' = −2): 1/(2w²) relative, even at Λ = 3/16.
+    So the case measures only the width in nodes and Λ: 1/w² for BGK τ = 1 (Λ = ¼), 1/(2w²) for
+    TRT Λ = 3/16, and 0 at Λ = 1/8, where the slip cancels the quadrature (the profile is then
+    not exact; the flux is)."""
+    return (8.0 * magic - 1.0) / float(width) ** 2
+
+
 def poiseuille(width: int = 18, tau: float = 1.0, collision: str = "bgk", G: float = 1e-6,
                tol: float = 0.01, dtype=np.float64, rtol_steady: float = 1e-10,
                max_steps: int = 400_000) -> Record:
     """Body-force-driven plane Poiseuille flow between halfway-bounce-back walls ``width`` apart.
 
     value: measured mean velocity (δx/δt); reference G w²/(12 ρ ν); tolerance ``tol`` relative.
-    details: relative L2 error of the node profile vs G x(w − x)/(2ρν), steps to steady state.
+    details: relative L2 error of the node profile vs G x(w − x)/(2ρν), steps to steady state, the
+    signed error and the method's exact one (:func:`poiseuille_flux_error`, "exact_error").
     ``dtype``: populations float64 or float32 (f32 round-off stops the mean from settling to
     1e-10: pass a looser ``rtol_steady``, the steady-state criterion between 1000-step chunks,
     and/or ``max_steps``).
@@ -63,7 +81,9 @@ def poiseuille(width: int = 18, tau: float = 1.0, collision: str = "bgk", G: flo
     return Record(name=name, group="lbm", value=val,
                   reference=ref, tolerance=tol, units="lattice velocity (rel. tol)",
                   passed=bool(err <= tol),
-                  details={"rel_error": err, "profile_L2": l2, "steps": fl.time, "steady": steady})
+                  details={"rel_error": err, "profile_L2": l2, "steps": fl.time, "steady": steady,
+                           "signed_error": val / ref - 1.0,
+                           "exact_error": poiseuille_flux_error(width, magic_parameter(collision, tau))})
 
 
 @register("lbm", quick=True)
