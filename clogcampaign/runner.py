@@ -286,7 +286,12 @@ def _drive(spec: CampaignSpec, text: str, store: Store, summary: RunSummary, pen
     root = str(store.root.resolve())
     in_flight: dict = {}
     queue = list(pending)
-    depth = max(1, workers, getattr(ex, "capacity", 0)) * 2
+    # one submitted trial per worker slot, no more: a worker claims a trial when it starts it and
+    # the driver releases the claim once it has written the record, so a trial queued behind a
+    # running one would be claimed by its worker before the finished one's claim is released (two
+    # claims for one worker, seen as 3 claims of 2 one-worker runners under load). The worker's
+    # wait for its next trial is the driver's turnaround, milliseconds against a trial's minutes.
+    depth = max(1, workers, getattr(ex, "capacity", 0))
     refreshed = time.monotonic()
 
     def _take(fut, t):

@@ -8,6 +8,7 @@ import re
 import socket
 import subprocess
 import time
+from pathlib import Path
 
 from campaign_helpers import SYN, clog_cmd, write_campaign
 from clogcampaign.spec import load_campaign
@@ -127,3 +128,60 @@ def test_status_is_true_and_a_second_runner_takes_the_queued_trials(tmp_path):
     assert sum(ran) == 4 and min(ran) >= 1, ran
     assert len(list((store / "trials").glob("*.json"))) == 4
     assert not list((store / "claims").glob("*.claim"))
+
+
+class _PoolModel:
+    """An executor that behaves as a pool of ``workers`` processes that start a queued trial the
+    moment one is free (claiming it, as ``claim_and_execute`` does) and hand the finished one to
+    the driver afterwards. It runs synchronously: ``wait_any`` finishes the oldest trial, lets the
+    freed worker start the next queued one, and only then returns, so the driver releases the
+    finished trial's claim after that start, as a slow driver on a loaded machine does."""
+
+    def __init__(self, workers):
+        from concurrent.futures import Future
+        from clogcampaign.runner import execute_trial
+        self.Future, self.workers, self._execute = Future, workers, execute_trial
+        self.queued, self.running = [], []
+        self.most_claims = 0
+
+    def _start(self):
+        while self.queued and len(self.running) < self.workers:
+            f, args = self.queued.pop(0)
+            root, owner, _, trial_id = args[:4]
+            claimed = Store(Path(root)).claim(trial_id, owner)
+            self.running.append((f, args, claimed))
+            self.most_claims = max(self.most_claims, len(Store(Path(root)).running()))
+
+    def submit(self, *args):
+        f = self.Future()
+        self.queued.append((f, args))
+        self._start()
+        return f
+
+    def keep_alive(self):
+        pass
+
+    def wait_any(self, futures):
+        f, args, claimed = self.running.pop(0)
+        f.set_result(self._execute(*args[2:]) if claimed else {"trial_id": args[3], "skipped": "x"})
+        self._start()
+        return {f}
+
+    def shutdown(self, kill=False):
+        pass
+
+
+def test_a_worker_never_holds_two_claims_between_trials(tmp_path, monkeypatch):
+    """The driver submits no more trials than it has worker slots: with a trial queued behind the
+    running one, the freed worker claims it before the driver has released the finished trial's
+    claim (two claims for one worker: the `most` of 3 that two one-worker runners showed)."""
+    from clogcampaign import runner
+    models = []
+    monkeypatch.setattr(runner, "_LocalExecutor", lambda w: models.append(_PoolModel(w)) or models[-1])
+    camp = write_campaign(tmp_path, trials=1, cost=0)
+    spec, text = load_campaign(camp)
+    st = Store(tmp_path / "s")
+    st.create(text, "new")
+    summary = runner.run_campaign(spec, text, st, workers=1, progress=False, max_trials=4)
+    assert summary.ran == 4 and models[0].most_claims == 1, (summary, models[0].most_claims)
+    assert st.running() == set()
