@@ -357,3 +357,21 @@ def test_page_lists_the_ablations_of_a_claim_from_its_study(tmp_path, monkeypatc
     assert reproduction.main([str(tmp_path / "base"), "--claims", str(cfile), "--doc", str(doc),
                               "--local", str(tmp_path / "none")]) == 2
     assert not doc.exists()
+
+
+def test_count_points_are_markers_labelled_with_their_counts():
+    # a P figure draws each measured point with its Wilson interval and "clogged/done", and no
+    # line between points (which would read as P at φ̄ no trial ran); points without trials drop
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from analysis.reproduction import _count_points
+    fig, ax = plt.subplots()
+    _count_points(ax, [(0.07, 0, 4), (0.10, 0, 0), (0.14, 1, 1)], 0.0, "x")
+    assert sorted(t.get_text() for t in ax.texts) == ["0/4", "1/1"]
+    data_line = ax.lines[0]
+    assert data_line.get_linestyle() == "None" and list(data_line.get_xdata()) == [0.07, 0.14]
+    lo, hi = V.wilson(0, 4)
+    seg = ax.collections[0].get_segments()[0]          # the first point's error bar
+    assert seg[0][1] == pytest.approx(lo) and seg[1][1] == pytest.approx(hi)
+    plt.close(fig)
