@@ -51,20 +51,22 @@ def _label(name: str, ds: xr.Dataset) -> str:
     return f"{name} ({ds.attrs.get('fidelity', '?')}{', reduced scene' if b.reduced else ''})"
 
 
-def _count_points(ax, points, dx: float, label: str) -> None:
+def _count_points(ax, points, i: int, dx: float, label: str) -> None:
     """P = clogged/done with its Wilson 95 % interval at each x of ``points`` [(x, clogged,
-    done)], shifted by ``dx`` so campaigns at one x stay apart; markers only (a line between
-    points would read as P between them, which no trial measured), each labelled "c/d"."""
+    done)] of the ``i``-th campaign, shifted by ``i``·``dx`` so campaigns at one x stay apart;
+    markers only (a line between points would read as P between them, which no trial
+    measured), each labelled "c/d", the labels of campaign i one text line above those of i − 1."""
     pts = [(x, c, d) for x, c, d in points if d]
     if not pts:
         return
-    x = np.array([q[0] for q in pts]) + dx
+    x = np.array([q[0] for q in pts]) + i * dx
     p = np.array([c / d for _, c, d in pts])
     w = np.array([wilson(c, d) for _, c, d in pts])
     bars = ax.errorbar(x, p, yerr=[p - w[:, 0], w[:, 1] - p], fmt="o", capsize=3, label=label)
     for xi, pi, (_, c, d) in zip(x, p, pts):
-        ax.annotate(f"{c}/{d}", (xi, pi), textcoords="offset points", xytext=(4, 4), fontsize=7,
-                    color=bars[0].get_color())
+        ax.annotate(f"{c}/{d}", (xi, pi), textcoords="offset points", xytext=(5, 3 + 10 * i),
+                    fontsize=7, color=bars[0].get_color())
+    ax.margins(x=0.1)
 
 
 def figure_p_phi(datasets: dict, names: list[str], path: Path) -> bool:
@@ -80,7 +82,7 @@ def figure_p_phi(datasets: dict, names: list[str], path: Path) -> bool:
         ds = datasets[n]
         pts = [(phi, *counts(select(ds, {"phi": phi})))
                for phi in np.atleast_1d(np.asarray(ds["phi"], dtype=float))]
-        _count_points(ax, pts, 0.001 * i, _label(n, ds))
+        _count_points(ax, pts, i, 0.001, _label(n, ds))
     ax.axvline(0.07, color="0.6", ls=":", label="φ̄ 0.07 (figure 9c)")
     ax.set_xlabel("φ̄")
     ax.set_ylabel("P(clog), Wilson 95 %")
@@ -107,7 +109,7 @@ def figure_p_width(datasets: dict, names: list[str], phi: float, path: Path) -> 
             sub = select(ds, {"w_d": w, "phi": phi})
             if sub is not None:
                 pts.append((w, *counts(sub)))
-        _count_points(ax, pts, 0.01 * i, _label(n, ds))
+        _count_points(ax, pts, i, 0.01, _label(n, ds))
     ax.axvline(2.6, color="0.6", ls=":", label="w/d* 2.6 (paper)")
     ax.set_xlabel("w/d")
     ax.set_ylabel(f"P(clog) at φ̄ {phi:g}, Wilson 95 %")

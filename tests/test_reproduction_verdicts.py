@@ -367,7 +367,7 @@ def test_count_points_are_markers_labelled_with_their_counts():
     import matplotlib.pyplot as plt
     from analysis.reproduction import _count_points
     fig, ax = plt.subplots()
-    _count_points(ax, [(0.07, 0, 4), (0.10, 0, 0), (0.14, 1, 1)], 0.0, "x")
+    _count_points(ax, [(0.07, 0, 4), (0.10, 0, 0), (0.14, 1, 1)], 0, 0.001, "x")
     assert sorted(t.get_text() for t in ax.texts) == ["0/4", "1/1"]
     data_line = ax.lines[0]
     assert data_line.get_linestyle() == "None" and list(data_line.get_xdata()) == [0.07, 0.14]
