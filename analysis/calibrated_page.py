@@ -98,10 +98,34 @@ def section(calibrated: list[dict], grid: list[dict], paper: dict, command: str)
                        + ("not measured" if r["cost_ratio"] is None else f"{r['cost_ratio']:.2f}×"))
         for case in r["worse"]:
             n, c = r["errors"][case]
-            why.append(f"{case} {_f(c)} against {paper['errors'][case]:.3g}"
+            failed = next((x.get("failed") or x.get("refused") for x in calibrated
+                           if x["case"] == case and config_key(x) == r["config"]), None)
+            why.append(f"{case} {_f(c)}" + (f" ({failed})" if c is None and failed else "")
+                       + f" against {paper['errors'][case]:.3g}"
                        + (f" (verification tolerance {tol[case]:g})" if case in tol else "")
                        + (" (no particle: ΔR cannot move it" + _exact(grid, r["config"], case,
                                                                        paper["errors"][case]) + ")"
                           if n == c else ""))
         L.append(f"- {config_label(r['config'])}: " + "; ".join(why) + ".")
+    L += approach_lines(calibrated, grid)
     return L
+
+
+def _approach(rec) -> str:
+    det = (rec or {}).get("details") or {}
+    if rec is None or rec.get("error") is None or "St_B" not in det:
+        return "–" if rec is None else f"not measured ({rec.get('failed') or rec.get('refused')})"
+    return f"{det['St_B']:.3g} / {det['St_B_last_step_before_contact']:.3g}"
+
+
+def approach_lines(calibrated: list[dict], grid: list[dict]) -> list[str]:
+    """One bullet on the no-rebound case: the collision each record measured, as St_B at the
+    push's switch-off (the case's target 0.4 ± 10 %) and at the last step before contact, nominal
+    → calibrated per configuration (from the records' details)."""
+    cal = {config_key(r): r for r in calibrated if r["case"] == "no_rebound"}
+    if not cal:
+        return []
+    nom = {config_key(g): g for g in grid if g["case"] == "no_rebound"}
+    parts = [f"{config_label(k)} {_approach(nom.get(k))} → {_approach(cal[k])}" for k in sorted(cal)]
+    return ["- no_rebound, the collision each record measured: St_B at the push's switch-off / at "
+            "the last step before contact, nominal → calibrated: " + "; ".join(parts) + "."]

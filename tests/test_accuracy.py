@@ -191,3 +191,30 @@ def test_cli_bad_input_exit_2_nothing_written(tmp_path, content, args):
     assert res.exit_code == 2, res.output
     assert len(res.output.strip().splitlines()) == 1 and res.output.startswith("error:")
     assert not out.exists() and not (tmp_path / "x.txt").exists()
+
+
+def test_no_rebound_off_target_st_b_is_a_measured_failure(monkeypatch):
+    """A push calibration that ends outside St_B 0.4 ± 10 % measured another collision: the
+    record says so (failed, no error) instead of reporting its gap as the no-rebound error."""
+    from solver.verification import coupled
+    from solver.verification.registry import Record
+    off = Record("coupled_figure3a_rebound_N6", "coupled", -7e-6, 0.0, 0.01, "d", False,
+                 {"St_B": 0.359, "St_B_target": 0.4, "St_B_tol_rel": 0.1,
+                  "calibration": [{"St_B": 0.27}, {"St_B": 0.51}, {"St_B": 0.359, "final": True}]})
+    monkeypatch.setattr(coupled, "figure3a_rebound", lambda *a, **k: off)
+    rec = {"case": "no_rebound", "resolution": 6, "collision": "trt", "tau": 0.8, "precision": "f64",
+           "error": None, "refused": None, "failed": None}
+    acc._run_case(rec)
+    assert rec["error"] is None and rec["refused"] is None
+    assert "St_B 0.359 after 2 push calibration runs" in rec["failed"] and "0.4 ± 10%" in rec["failed"]
+
+
+def test_regression_calibrated_radius_rebounds_at_st_b_on_target():
+    """Regression test of a measured method error (issue 12): with the calibrated radius at d/δx 6
+    (TRT τ 0.8, ΔR from the committed table) and the push calibrated to St_B within 0.4 ± 10 %,
+    the spheres rebound ≈ 0.05 d, five times the paper tier's 0.0096 d. (With the old limit of 4
+    push runs this record came from St_B 0.359 and read −7e-6 d.)"""
+    from clogcampaign.hydro_radius import radius_offset
+    r = acc.no_rebound_error(6, "trt", 0.8, "f64", radius_offset_lu=radius_offset(6, "trt", 0.8))
+    assert abs(r["details"]["St_B"] / 0.4 - 1) <= 0.1
+    assert r["error"] == pytest.approx(0.0501, abs=0.005), r["details"]["St_B"]

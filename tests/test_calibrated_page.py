@@ -79,3 +79,21 @@ def test_bench_accuracy_calibrated_options_refuse_contradictions(tmp_path, args,
                                                           else a for a in args])
     assert r.exit_code == 2 and field in r.output and "\n" not in r.output.strip(), r.output
     assert list(tmp_path.iterdir()) == []
+
+
+def test_no_rebound_line_names_the_collision_each_record_measured_and_a_failure():
+    paper = {"errors": {"no_rebound": 0.0096, "sphere_drag": 0.12}, "projected_trial_hours": 2.4}
+    grid = [_rec("no_rebound", 6, 0.015, 0.2, details={"St_B": 0.379, "St_B_last_step_before_contact": 0.261}),
+            _rec("sphere_drag", 6, -0.26, 0.2),
+            _rec("no_rebound", 8, 0.0105, 0.72, details={"St_B": 0.361, "St_B_last_step_before_contact": 0.23}),
+            _rec("sphere_drag", 8, -0.18, 0.72)]
+    cal = [_rec("no_rebound", 6, 0.0762, radius_offset_lu=0.27,
+                details={"St_B": 0.434, "St_B_last_step_before_contact": 0.230}),
+           _rec("sphere_drag", 6, -0.02, radius_offset_lu=0.27),
+           _rec("no_rebound", 8, None, radius_offset_lu=0.21,
+                failed="RuntimeError: St_B 0.352 after 4 push calibration runs, outside the case's 0.4 ± 10%"),
+           _rec("sphere_drag", 8, 0.003, radius_offset_lu=0.21)]
+    text = "\n".join(cp.section(cal, grid, paper, "x"))
+    assert ("d/δx 6, BGK τ 1, f64 0.379 / 0.261 → 0.434 / 0.23; d/δx 8, BGK τ 1, f64 0.361 / 0.23 → "
+            "not measured (RuntimeError: St_B 0.352") in text
+    assert "no_rebound – (RuntimeError: St_B 0.352 after 4 push calibration runs" in text

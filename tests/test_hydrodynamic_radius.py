@@ -211,6 +211,11 @@ def test_calibrated_figure3b_within_10_percent_of_exact_from_zeta_0_1():
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=(
+    "issue 12's target 'figure 3(a) no rebound still holds' is not met: with the push calibrated "
+    "to St_B 0.366 (0.4 ± 10 %), the calibrated spheres at d/δx 10 rebound 0.029 d (bar 0.01 d; "
+    "nominal 0.0096 d at St_B 0.419). With the old limit of 4 push runs the record stopped at "
+    "St_B 0.329, off target, so it failed on St_B instead (measured 2026-12-25)"))
 def test_calibrated_figure3a_no_rebound():
     r = HR.figure3a_calibrated()
     assert r.passed, {k: v for k, v in r.details.items() if not isinstance(v, list)}

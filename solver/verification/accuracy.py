@@ -183,7 +183,9 @@ def no_rebound_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
     """No rebound at St_B = 0.4 (figure 3a), reduced as the quick verification case (6d × 3d × 3d,
     2d apart, 2 viscous times after contact): error = max gap after contact / d (absolute;
     tolerance 0.01 d). Refused (ParameterError) when the approach velocity exceeds the lattice
-    Mach bound."""
+    Mach bound; a measured failure (RuntimeError) when the push calibration ends with St_B outside
+    the case's 0.4 ± 10 %, since the gap is then that of another collision (the rebound grows
+    with St_B: at d/δx 6, calibrated radius, TRT τ 0.8, 0.05 d at St_B 0.43 against 0 at 0.36)."""
     from .coupled import figure3a_rebound
     _check(resolution, collision, tau, precision)
     check_mach(no_rebound_approach_mach(resolution, tau), "approach velocity (St_B = 0.4)")
@@ -191,6 +193,10 @@ def no_rebound_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
     rec = figure3a_rebound(resolution=int(resolution), box_d=(6, 3, 3), sep0_d=2.0,
                            after_viscous_times=2.0, tau=tau, collision=collision,
                            precision=precision, radius_offset_lu=radius_offset_lu)
+    st, target, tol = rec.details["St_B"], rec.details["St_B_target"], rec.details["St_B_tol_rel"]
+    if abs(st / target - 1.0) > tol:
+        raise RuntimeError(f"St_B {st:.3g} after {len(rec.details['calibration']) - 1} push "
+                           f"calibration runs, outside the case's {target:g} ± {tol:.0%}")
     return _result(rec.value, "d (absolute)", rec, t0)
 
 

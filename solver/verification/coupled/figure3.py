@@ -104,7 +104,7 @@ def figure3a_run(push_force, resolution=10, box_d=(10, 5, 5), sep0_d=3.0, zeta_o
 
 
 def figure3a_rebound(resolution=10, box_d=(10, 5, 5), st_b=0.4, sep0_d=3.0, zeta_off_d=0.02,
-                     after_viscous_times=3.0, gap_tol_d=0.01, st_tol=0.1, max_calib=4,
+                     after_viscous_times=3.0, gap_tol_d=0.01, st_tol=0.1, max_calib=8,
                      d=D, tau=TAU, collision="bgk", precision="f64",
                      radius_offset_lu=0.0) -> Record:
     """Figure 3(a): no rebound at St_B = 0.4 (paper: d/δx = 10, 10d × 5d × 5d periodic box,
@@ -114,7 +114,10 @@ def figure3a_rebound(resolution=10, box_d=(10, 5, 5), st_b=0.4, sep0_d=3.0, zeta
     (ζ = ``zeta_off_d``·d, just prior to contact; see :func:`figure3a_run`). The push force is
     calibrated to St_B: runs that stop at the switch-off, starting from the Stokes-drag estimate,
     rescaled by St_B target/measured (St_B ∝ force in the Stokes regime) until within ``st_tol``
-    (relative) of the target (at most ``max_calib`` of them); then the full run continues
+    (relative) of the target (at most ``max_calib`` of them; St_B grows faster than the force, as
+    about F^1.6 here, so the rescaling overshoots and alternates, and with a calibrated radius it
+    took 6 runs where 4 used to be the limit: the records then came from St_B 0.33–0.36, outside
+    the target, and rebounded far less than at 0.4); then the full run continues
     ``after_viscous_times`` d²/ν after first contact. Passed when |St_B/0.4 − 1| ≤ ``st_tol`` and
     the gap after first contact never exceeds ``gap_tol_d``·d (0.01 d = 0.1 δx at d/δx = 10; a dry
     contact with e = 0.8 would separate at 0.8 (u_c1 − u_c2)). value = max gap after contact / d.
