@@ -83,6 +83,18 @@ reproduction-page: install
 	$(BIN)/python -m analysis.reproduction $(REPRO_STORES) --claims campaigns/reproduction/claims.yaml \
 	  --local campaigns/reproduction/local --doc docs/reproduction.md
 
+# docs/clogging-level-check.md: issue 12's clogging-level check of the tiers from the committed
+# records of campaigns/tier-check-v2/{paper,standard,screening}.yaml and the paper-tier pilot that
+# chose its stop D̄ (each collected first).
+TIERCHECK_STORES := records/tier-check-v2-pilot-paper records/tier-check-v2-paper \
+  records/tier-check-v2-standard records/tier-check-v2-screening
+tier-check-page: install
+	@for s in $(TIERCHECK_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
+	  $(BIN)/clog collect $$s || exit 1; done
+	$(BIN)/python -m analysis.tiers $(wildcard $(TIERCHECK_STORES)) \
+	  --doc docs/clogging-level-check.md \
+	  --note "$$(cat campaigns/tier-check-v2/NOTE.md)"
+
 # docs/adaptive-sampling.md and its figure: adaptive φ̄ sampling against the paper's grid on the
 # synthetic-logistic model (200 simulated campaigns per shape, in-process; minutes on one core).
 adaptive-page: install
