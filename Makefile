@@ -89,10 +89,10 @@ reproduction-page: install
 TIERCHECK_STORES := records/tier-check-v2-pilot-paper records/tier-check-v2-paper \
   records/tier-check-v2-standard records/tier-check-v2-screening
 tier-check-page: install
-	@for s in $(TIERCHECK_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
-	  $(BIN)/clog collect $$s || exit 1; done
-	$(BIN)/python -m analysis.tiers $(wildcard $(TIERCHECK_STORES)) \
-	  --doc docs/clogging-level-check.md \
+	@stores=; for s in $(TIERCHECK_STORES); do ls $$s/trials/*.json >/dev/null 2>&1 || continue; \
+	  $(BIN)/clog collect $$s || exit 1; stores="$$stores $$s"; done; \
+	echo "python -m analysis.tiers$$stores --doc docs/clogging-level-check.md"; \
+	$(BIN)/python -m analysis.tiers $$stores --doc docs/clogging-level-check.md \
 	  --note "$$(cat campaigns/tier-check-v2/NOTE.md)"
 
 # docs/adaptive-sampling.md and its figure: adaptive φ̄ sampling against the paper's grid on the
