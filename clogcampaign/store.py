@@ -3,7 +3,7 @@
 Layout of ``runs/<name>/``::
 
     campaign.yaml      the campaign file as given (copied in when the store is created)
-    campaign.sha256    its hash; a run with a different campaign is refused (or --force-new)
+    campaign.sha256    its hash; a run with a different campaign (comments and layout aside) is refused (or --force-new)
     trials/<id>.json   one record per finished trial, written atomically (temp, fsync, rename)
     claims/<id>.claim  a trial a worker is running now (O_EXCL create by the worker; the runner's
                        token, pid and host, and the worker's pid and host inside)
@@ -85,6 +85,8 @@ class Store:
     def check_campaign(self, text: str, force_new: bool = False) -> str:
         """Compare ``text`` with the store's campaign. Returns 'new', 'same' or 'replace'.
 
+        A text that differs from the store's only in comments, blank lines or layout (the same
+        YAML document) is the same campaign; the store keeps the text it was created with.
         Raises CampaignError naming the first difference unless ``force_new``. Writes nothing.
         """
         if not self.exists():
@@ -97,9 +99,12 @@ class Store:
         old_hash = (self.root / "campaign.sha256").read_text().split()[0]
         if old_hash == text_hash(text):
             return "same"
+        old_text = self.campaign_file.read_text(encoding="utf-8")
+        if _same_document(old_text, text):
+            return "same"
         if force_new:
             return "replace"
-        old = self.campaign_file.read_text(encoding="utf-8").splitlines()
+        old = old_text.splitlines()
         diff = [line for line in difflib.unified_diff(old, text.splitlines(), lineterm="", n=0)
                 if line[:1] in "+-" and not line.startswith(("+++", "---"))]
         first = "; ".join(diff[:2]) if diff else "whitespace/ordering"
@@ -359,3 +364,12 @@ def open_store(dir_):
     store = Store(Path(dir_))
     text = store.campaign_text()
     return parse_campaign(text, source=str(store.campaign_file)), text, store
+
+
+def _same_document(a: str, b: str) -> bool:
+    """Whether two campaign texts are the same YAML document (comments and layout aside)."""
+    import yaml
+    try:
+        return yaml.safe_load(a) == yaml.safe_load(b)
+    except yaml.YAMLError:
+        return False

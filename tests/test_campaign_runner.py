@@ -297,3 +297,18 @@ def test_run_point_runs_only_that_points_trials_and_the_store_resumes_the_rest(t
     run_clog("run", str(camp), "--no-progress", cwd=tmp_path, check=True)
     assert {p.stem for p in store.trials_dir.glob("*.json")} == {t.trial_id for t in planned}
     assert all(store.read_record(tid) == rec for tid, rec in first.items())
+
+
+def test_a_comment_or_layout_change_is_the_same_campaign(tmp_path):
+    """Annotating a campaign file (comments, blank lines, flow vs block style) does not make its
+    store refuse to resume; a changed value still does, and the store keeps its original text."""
+    from clogcampaign.errors import CampaignError
+    text = "name: c\nseed: 11\ntrials: 2\ngrid:\n  phi: [0.2, 0.3]\n"
+    st = Store(tmp_path / "s")
+    st.create(text, st.check_campaign(text))
+    annotated = "# why this campaign\nname: c   # the store's name\n\nseed: 11\ntrials: 2\ngrid:\n  phi:\n    - 0.2\n    - 0.3\n"
+    assert st.check_campaign(annotated) == "same"
+    with pytest.raises(CampaignError, match="different campaign"):
+        st.check_campaign(annotated.replace("seed: 11", "seed: 12"))
+    assert st.check_campaign(annotated.replace("seed: 11", "seed: 12"), force_new=True) == "replace"
+    assert (tmp_path / "s" / "campaign.yaml").read_text() == text
