@@ -1,7 +1,7 @@
 # Issue 12, clogging-level check of the tiers (stronger than issue 7's docs/tier-check.md): the
 # mechanical reduced scene (h/d 3, l/d 8, two ridge pairs, St 0.3, w/d 1.8) stopped at D̄ 15, where
-# the pilot (pilot-paper.yaml, paper tier, run to D̄ 40) put the paper tier's P near 0.5 at φ̄ 0.33
-# (2 of 4 clogged by D̄ 15: at 10.1 and 14.3) and near 0.25 at φ̄ 0.22 (1 of 4, at 14.2). The same
+# the pilot (pilot-paper.yaml, paper tier, run to D̄ 40) put the paper tier's P at 0.67 at φ̄ 0.33
+# (4 of 6 clogged by D̄ 15: at 10.1, 10.3, 10.4, 14.3) and at 0.17 at φ̄ 0.22 (1 of 6, at 14.2). The same
 # scene and seeds run at paper, standard and screening (this file: screening); 40 trials per tier and φ̄;
 # `make tier-check-page` compares them (analysis.tiers: Fisher, Barnard, Newcombe intervals).
 name: tier-check-v2-screening
