@@ -184,8 +184,8 @@ def no_rebound_error(resolution: int, collision: str = "bgk", tau: float = 1.0,
     2d apart, 2 viscous times after contact): error = max gap after contact / d (absolute;
     tolerance 0.01 d). Refused (ParameterError) when the approach velocity exceeds the lattice
     Mach bound; a measured failure (RuntimeError) when the push calibration ends with St_B outside
-    the case's 0.4 ± 10 %, since the gap is then that of another collision (the rebound grows
-    with St_B: at d/δx 6, calibrated radius, TRT τ 0.8, 0.05 d at St_B 0.43 against 0 at 0.36)."""
+    the case's 0.4 ± 10 %, since the gap is then that of another collision (at d/δx 6, calibrated
+    radius, TRT τ 0.8: a gap of 0.05 d at St_B 0.43 against none at 0.36)."""
     from .coupled import figure3a_rebound
     _check(resolution, collision, tau, precision)
     check_mach(no_rebound_approach_mach(resolution, tau), "approach velocity (St_B = 0.4)")
